@@ -1,0 +1,232 @@
+#include "config.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/quadrotor.hpp"
+#include "mppi_jump/validation.hpp"
+
+namespace mppi_jump::app {
+
+Matrix CovarianceSpec::resolve(const std::string& field, Eigen::Index size) const {
+  Matrix m;
+  if (!full.empty()) {
+    if (static_cast<Eigen::Index>(full.size()) != size)
+      throw InvalidSetting(field, "must have " + std::to_string(size) + " rows (got " +
+                                      std::to_string(full.size()) + ")");
+    m.resize(size, size);
+    for (Eigen::Index i = 0; i < size; ++i) {
+      if (static_cast<Eigen::Index>(full[i].size()) != size)
+        throw InvalidSetting(field, "row " + std::to_string(i) + " must have " +
+                                        std::to_string(size) + " entries");
+      for (Eigen::Index j = 0; j < size; ++j) m(i, j) = full[i][j];
+    }
+  } else if (diagonal.size() == 1) {
+    m = diagonal[0] * Matrix::Identity(size, size);
+  } else if (static_cast<Eigen::Index>(diagonal.size()) == size) {
+    m = Eigen::Map<const Vector>(diagonal.data(), size).asDiagonal();
+  } else {
+    throw InvalidSetting(field, "must be one number or " + std::to_string(size) +
+                                    " comma-separated numbers (got " +
+                                    std::to_string(diagonal.size()) + ")");
+  }
+  require_finite(field, m);
+  return m;
+}
+
+Config default_config(const std::string& system) {
+  Config c;
+  c.system = system;
+  if (system == "cartpole") {
+    // MPPI-Generic's cart pole example: dt 0.02, horizon 100; the paper: 1000 samples.
+    c.samples = 1000;
+    c.horizon = 100;
+    c.dt = 0.02;
+    c.lambda = 2.0;
+    c.exploration = 1.0;
+    c.sigma_d.diagonal = {0.5};  // control-equivalent std sqrt(0.5/0.02) = 5 N
+    c.nu = 0.25;                 // Table I
+    c.sigma_j.diagonal = {2.0};  // Table I
+    c.steps = 500;               // 10 s
+  } else if (system == "quadrotor") {
+    // MPPI-Generic's hover test: dt 0.01, horizon 150, λ 4, noise std 0.5 rad/s and 2 N
+    // (control-equivalent; Σ_D = std² Δt); the paper: 3000 samples.
+    c.samples = 3000;
+    c.horizon = 150;
+    c.dt = 0.01;
+    c.lambda = 4.0;
+    c.exploration = 1.0;
+    c.sigma_d.diagonal = {0.25 * 0.01, 0.25 * 0.01, 0.25 * 0.01, 4.0 * 0.01};
+    c.nu = 0.2;                  // Table II
+    c.sigma_j.diagonal = {5.0};  // Table II
+    c.steps = 400;               // 4 s
+  } else {
+    throw InvalidSetting("system", "must be cartpole or quadrotor (got '" + system + "')");
+  }
+  return c;
+}
+
+std::vector<double> parse_number_list(const std::string& field, const std::string& text) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (item.empty() || used != item.size())
+      throw InvalidSetting(field, "must be a number or a comma-separated list of numbers (got '" + text + "')");
+    if (!std::isfinite(v)) throw InvalidSetting(field, "must be finite (got '" + text + "')");
+    values.push_back(v);
+  }
+  if (values.empty()) throw InvalidSetting(field, "must not be empty");
+  return values;
+}
+
+namespace {
+
+template <class T>
+T get(const nlohmann::json& j, const std::string& key) {
+  try {
+    return j.get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw InvalidSetting(key, "has the wrong type in the config file (got " +
+                                  std::string(j.type_name()) + ")");
+  }
+}
+
+CovarianceSpec covariance_from_json(const nlohmann::json& j, const std::string& key) {
+  CovarianceSpec spec;
+  if (j.is_number()) {
+    spec.diagonal = {j.get<double>()};
+  } else if (j.is_array() && !j.empty() && j[0].is_array()) {
+    spec.full = get<std::vector<std::vector<double>>>(j, key);
+  } else if (j.is_array()) {
+    spec.diagonal = get<std::vector<double>>(j, key);
+  } else {
+    throw InvalidSetting(key, "must be a number, a list (diagonal) or a list of lists (matrix)");
+  }
+  return spec;
+}
+
+}  // namespace
+
+void apply_json(Config& c, const nlohmann::json& json) {
+  if (!json.is_object()) throw InvalidSetting("config", "must be a JSON object");
+  for (const auto& [key, v] : json.items()) {
+    if (key == "system") c.system = get<std::string>(v, key);
+    else if (key == "controller") c.controller = get<std::string>(v, key);
+    else if (key == "law") c.law = get<std::string>(v, key);
+    else if (key == "samples") c.samples = get<int>(v, key);
+    else if (key == "horizon") c.horizon = get<int>(v, key);
+    else if (key == "steps") c.steps = get<int>(v, key);
+    else if (key == "iterations") c.iterations = get<int>(v, key);
+    else if (key == "dt") c.dt = get<double>(v, key);
+    else if (key == "lambda") c.lambda = get<double>(v, key);
+    else if (key == "exploration") c.exploration = get<double>(v, key);
+    else if (key == "alpha") c.alpha = get<double>(v, key);
+    else if (key == "alpha_decay") c.alpha_decay = get<double>(v, key);
+    else if (key == "alpha_offset") c.alpha_offset = get<double>(v, key);
+    else if (key == "sigma_d") c.sigma_d = covariance_from_json(v, key);
+    else if (key == "sigma_j") c.sigma_j = covariance_from_json(v, key);
+    else if (key == "nu") c.nu = get<double>(v, key);
+    else if (key == "jump_scaling") c.jump_scaling = get<std::string>(v, key);
+    else if (key == "seed") c.seed = get<unsigned long long>(v, key);
+    else if (key == "initial_state") c.initial_state = get<std::vector<double>>(v, key);
+    else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
+  }
+}
+
+std::unique_ptr<System> make_system(const std::string& name) {
+  if (name == "cartpole") return std::make_unique<CartPole>();
+  if (name == "quadrotor") return std::make_unique<Quadrotor>();
+  throw InvalidSetting("system", "must be cartpole or quadrotor (got '" + name + "')");
+}
+
+Controller parse_controller(const std::string& text) {
+  if (text == "new") return Controller::jump_aware;
+  if (text == "old") return Controller::gaussian_only;
+  throw InvalidSetting("controller", "must be new (jump-aware) or old (Gaussian-only) (got '" + text + "')");
+}
+
+UpdateLaw parse_law(const std::string& text) {
+  if (text == "is") return UpdateLaw::importance_sampling;
+  if (text == "sg") return UpdateLaw::stochastic_gradient;
+  throw InvalidSetting("law", "must be is (Eq. 36) or sg (Eq. 49) (got '" + text + "')");
+}
+
+JumpScaling parse_jump_scaling(const std::string& text) {
+  if (text == "algorithm1") return JumpScaling::algorithm1;
+  if (text == "sde") return JumpScaling::sde;
+  throw InvalidSetting("jump_scaling", "must be algorithm1 or sde (got '" + text + "')");
+}
+
+namespace {
+// SplitMix64: decorrelates the per-trial sampler seeds.
+std::uint64_t splitmix64(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+}  // namespace
+
+MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64_t trial) {
+  MpcSettings s;
+  s.controller = parse_controller(c.controller);
+  s.law = parse_law(c.law);
+  const JumpScaling scaling = parse_jump_scaling(c.jump_scaling);
+  s.sampler.samples = c.samples;
+  s.sampler.horizon = c.horizon;
+  s.sampler.dt = c.dt;
+  s.sampler.lambda = c.lambda;
+  s.sampler.exploration = c.exploration;
+  s.sampler.sigma_d = c.sigma_d.resolve("sigma_d", system.diffusion_dim());
+  s.sampler.sigma_j = c.sigma_j.resolve("sigma_j", system.jump_dim());
+  s.sampler.jump_rate = c.nu;
+  s.sampler.jump_scaling = scaling;
+  // Trial 0 uses the seed as given; trial t > 0 a SplitMix64-derived seed.
+  s.sampler.seed = trial == 0 ? c.seed : splitmix64(c.seed + trial);
+  s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};
+  s.iterations_per_step = c.iterations;
+  s.steps = c.steps;
+  // The true system: same Σ_D, ν, Σ_J (the premise of Section VI), its own streams.
+  s.true_noise.sigma_d = s.sampler.sigma_d;
+  s.true_noise.sigma_j = s.sampler.sigma_j;
+  s.true_noise.jump_rate = c.nu;
+  s.true_noise.jump_scaling = scaling;
+  s.true_noise.seed = c.seed;
+  s.true_noise.trial = trial;
+  if (!c.initial_state.empty())
+    s.initial_state = Eigen::Map<const Vector>(c.initial_state.data(),
+                                               static_cast<Eigen::Index>(c.initial_state.size()));
+  reference::validate(system, s);
+  return s;
+}
+
+nlohmann::json to_json(const Config& c) {
+  auto cov = [](const CovarianceSpec& s) -> nlohmann::json {
+    if (!s.full.empty()) return s.full;
+    if (s.diagonal.size() == 1) return s.diagonal[0];
+    return s.diagonal;
+  };
+  nlohmann::json j = {{"system", c.system},       {"controller", c.controller},
+                      {"law", c.law},             {"samples", c.samples},
+                      {"horizon", c.horizon},     {"steps", c.steps},
+                      {"iterations", c.iterations}, {"dt", c.dt},
+                      {"lambda", c.lambda},       {"exploration", c.exploration},
+                      {"alpha", c.alpha},         {"alpha_decay", c.alpha_decay},
+                      {"alpha_offset", c.alpha_offset}, {"sigma_d", cov(c.sigma_d)},
+                      {"sigma_j", cov(c.sigma_j)}, {"nu", c.nu},
+                      {"jump_scaling", c.jump_scaling}, {"seed", c.seed}};
+  if (!c.initial_state.empty()) j["initial_state"] = c.initial_state;
+  return j;
+}
+
+}  // namespace mppi_jump::app

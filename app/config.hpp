@@ -1,0 +1,57 @@
+#pragma once
+// Settings of the mppi-jump program: per-system defaults, then a JSON file, then flags
+// (flags win). Every value is checked; errors name the field and what is allowed.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mppi_jump/mpc.hpp"
+#include "mppi_jump/system.hpp"
+
+namespace mppi_jump::app {
+
+// A covariance given as a number (σ²·I), a diagonal list, or a full matrix (JSON only).
+struct CovarianceSpec {
+  std::vector<double> diagonal;            // one entry: a scalar times I
+  std::vector<std::vector<double>> full;   // non-empty: a full matrix
+  Matrix resolve(const std::string& field, Eigen::Index size) const;
+};
+
+struct Config {
+  std::string system = "cartpole";
+  std::string controller = "new";  // new | old
+  std::string law = "is";          // is | sg
+  int samples = 0, horizon = 0, steps = 0, iterations = 1;
+  double dt = 0, lambda = 0, exploration = 1, alpha = 1, alpha_decay = 0, alpha_offset = 1;
+  CovarianceSpec sigma_d, sigma_j;
+  double nu = 0;
+  std::string jump_scaling = "algorithm1";  // algorithm1 | sde
+  unsigned long long seed = 1;
+  std::vector<double> initial_state;  // empty: the system's default
+};
+
+// The defaults for a system (cartpole or quadrotor); throws InvalidSetting for another name.
+Config default_config(const std::string& system);
+
+// Apply a JSON object; unknown keys and wrong types are errors naming the key.
+void apply_json(Config& config, const nlohmann::json& json);
+
+// Parse "0.5" or "1,2,3" (the --sigma-d / --sigma-j / --initial-state syntax).
+std::vector<double> parse_number_list(const std::string& field, const std::string& text);
+
+std::unique_ptr<System> make_system(const std::string& name);
+
+// The library settings for one trial (trial t: its own disturbances and sampler noise).
+MpcSettings make_mpc_settings(const Config& config, const System& system, std::uint64_t trial = 0);
+
+Controller parse_controller(const std::string& text);
+UpdateLaw parse_law(const std::string& text);
+JumpScaling parse_jump_scaling(const std::string& text);
+
+nlohmann::json to_json(const Config& config);
+
+}  // namespace mppi_jump::app

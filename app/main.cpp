@@ -1,0 +1,547 @@
+// mppi-jump: the command-line program of the reference implementation.
+//   run       one closed-loop episode (Algorithm 1)
+//   compare   the new (jump-aware) and old (Gaussian-only) controllers on the same disturbances
+//   simulate  open-loop rollout of a control sequence read from CSV
+//   sample    the raw noise streams, for testing them in another tool
+//   update    one optimisation iteration, with a full trace
+// Exit status: 0 success, 1 numerical failure, 2 bad input.
+#include <CLI/CLI.hpp>
+#include <boost/math/distributions/binomial.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+#include "config.hpp"
+#include "mppi_jump/dynamics.hpp"
+#include "mppi_jump/noise.hpp"
+#include "mppi_jump/validation.hpp"
+#include "output.hpp"
+
+using namespace mppi_jump;
+using namespace mppi_jump::app;
+using nlohmann::json;
+
+namespace {
+
+// Every settings flag is read as text, so that errors are ours and name the field.
+struct SettingFlags {
+  std::map<std::string, std::string> values;  // field -> text, for flags given
+  std::string config_file;
+  std::vector<std::pair<std::string, CLI::Option*>> options;
+
+  void add(CLI::App* cmd, const std::string& flag, const std::string& help) {
+    std::string field = flag;
+    for (char& ch : field)
+      if (ch == '-') ch = '_';
+    auto* opt = cmd->add_option("--" + flag, values[field], help);
+    options.emplace_back(field, opt);
+  }
+  bool given(const std::string& field) const {
+    for (const auto& [f, o] : options)
+      if (f == field) return o->count() > 0;
+    return false;
+  }
+};
+
+void add_model_flags(CLI::App* cmd, SettingFlags& f) {
+  cmd->add_option("--config", f.config_file, "JSON file of settings (flags win over it)");
+  f.add(cmd, "system", "cartpole | quadrotor (default cartpole)");
+  f.add(cmd, "dt", "time step Δt [s]");
+  f.add(cmd, "sigma-d", "Σ_D, covariance of ε per unit time: a number (times I) or a comma list (diagonal)");
+  f.add(cmd, "nu", "jump rate ν [1/s]; ν·Δt must be < 1");
+  f.add(cmd, "sigma-j", "Σ_J, covariance of the jump marks: a number (times I) or a comma list (diagonal)");
+  f.add(cmd, "jump-scaling", "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2)");
+  f.add(cmd, "seed", "seed of every noise stream (a non-negative integer)");
+  f.add(cmd, "initial-state", "comma list of the n initial states (default: the task's)");
+}
+
+void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
+  add_model_flags(cmd, f);
+  f.add(cmd, "controller", "new (jump-aware sampling) | old (Gaussian-only sampling)");
+  f.add(cmd, "law", "is (information-theoretic, Eq. 36) | sg (stochastic gradient, Eq. 49)");
+  f.add(cmd, "samples", "M, sampled trajectories per iteration (>= 1)");
+  f.add(cmd, "horizon", "N, time steps in the horizon (>= 1)");
+  f.add(cmd, "lambda", "λ, temperature (> 0)");
+  f.add(cmd, "exploration", "c, the sampler uses covariance c·Σ_D (> 0)");
+  f.add(cmd, "alpha", "α₀, step size of the sg law (> 0)");
+  f.add(cmd, "alpha-decay", "γ in αᵏ = α₀/(1 + k/k₀)^γ (>= 0; 0 = constant)");
+  f.add(cmd, "alpha-offset", "k₀ in the step-size schedule (> 0)");
+  f.add(cmd, "steps", "episode length in control steps (>= 1)");
+  f.add(cmd, "iterations", "optimisation iterations per control step (>= 1)");
+}
+
+double parse_double(const std::string& field, const std::string& text) {
+  const auto v = parse_number_list(field, text);
+  if (v.size() != 1) throw InvalidSetting(field, "must be one number (got '" + text + "')");
+  return v[0];
+}
+
+int parse_int(const std::string& field, const std::string& text) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v < -2147483647 || v > 2147483647)
+    throw InvalidSetting(field, "must be an integer (got '" + text + "')");
+  return static_cast<int>(v);
+}
+
+unsigned long long parse_seed(const std::string& text) {
+  std::size_t used = 0;
+  unsigned long long v = 0;
+  try {
+    if (!text.empty() && text[0] != '-') v = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw InvalidSetting("seed", "must be a non-negative integer below 2^64 (got '" + text + "')");
+  return v;
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidSetting("config", "cannot read '" + path + "'");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InvalidSetting("config", "'" + path + "' is not valid JSON: " + e.what());
+  }
+}
+
+// System defaults, then the JSON file, then the flags.
+Config resolve_config(const SettingFlags& f) {
+  json file = json::object();
+  if (!f.config_file.empty()) file = read_json_file(f.config_file);
+  if (!file.is_object()) throw InvalidSetting("config", "must be a JSON object");
+  std::string system = "cartpole";
+  if (file.contains("system")) {
+    if (!file["system"].is_string()) throw InvalidSetting("system", "must be a string");
+    system = file["system"].get<std::string>();
+  }
+  if (f.given("system")) system = f.values.at("system");
+  Config c = default_config(system);
+  apply_json(c, file);
+  c.system = system;
+  auto text = [&](const std::string& field) -> const std::string* {
+    return f.given(field) ? &f.values.at(field) : nullptr;
+  };
+  if (auto* v = text("controller")) c.controller = *v;
+  if (auto* v = text("law")) c.law = *v;
+  if (auto* v = text("samples")) c.samples = parse_int("samples", *v);
+  if (auto* v = text("horizon")) c.horizon = parse_int("horizon", *v);
+  if (auto* v = text("steps")) c.steps = parse_int("steps", *v);
+  if (auto* v = text("iterations")) c.iterations = parse_int("iterations", *v);
+  if (auto* v = text("dt")) c.dt = parse_double("dt", *v);
+  if (auto* v = text("lambda")) c.lambda = parse_double("lambda", *v);
+  if (auto* v = text("exploration")) c.exploration = parse_double("exploration", *v);
+  if (auto* v = text("alpha")) c.alpha = parse_double("alpha", *v);
+  if (auto* v = text("alpha_decay")) c.alpha_decay = parse_double("alpha_decay", *v);
+  if (auto* v = text("alpha_offset")) c.alpha_offset = parse_double("alpha_offset", *v);
+  if (auto* v = text("nu")) c.nu = parse_double("nu", *v);
+  if (auto* v = text("sigma_d")) c.sigma_d = {parse_number_list("sigma_d", *v), {}};
+  if (auto* v = text("sigma_j")) c.sigma_j = {parse_number_list("sigma_j", *v), {}};
+  if (auto* v = text("jump_scaling")) c.jump_scaling = *v;
+  if (auto* v = text("seed")) c.seed = parse_seed(*v);
+  if (auto* v = text("initial_state")) c.initial_state = parse_number_list("initial_state", *v);
+  parse_controller(c.controller);
+  parse_law(c.law);
+  parse_jump_scaling(c.jump_scaling);
+  return c;
+}
+
+bool show_progress(bool flag) { return flag || ::isatty(STDERR_FILENO); }
+
+ProgressCallback progress_printer(bool enabled, const std::string& label) {
+  if (!enabled) return {};
+  return [label](int step, int steps, const Vector&) {
+    const int every = std::max(1, steps / 10);
+    if (step % every == 0 || step == steps)
+      std::fprintf(stderr, "%s: step %d/%d\n", label.c_str(), step, steps);
+  };
+}
+
+std::string vector_text(const Vector& v) {
+  std::string s;
+  char buffer[32];
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    std::snprintf(buffer, sizeof buffer, "%s%.6g", i ? ", " : "", v[i]);
+    s += buffer;
+  }
+  return s;
+}
+
+json episode_summary(const System& system, const Config& c, const EpisodeResult& e) {
+  int jumps = 0;
+  for (char j : e.true_jumps) jumps += j;
+  const Vector final_state = e.states.col(e.states.cols() - 1);
+  return {{"system", system.name()},
+          {"controller", c.controller},
+          {"law", c.law},
+          {"success", e.outcome.success},
+          {"outcome", e.outcome.reason},
+          {"steps_executed", e.controls.cols()},
+          {"final_state", std::vector<double>(final_state.data(), final_state.data() + final_state.size())},
+          {"running_cost", e.running_cost},
+          {"true_jumps", jumps},
+          {"nonfinite_samples", e.nonfinite_samples},
+          {"min_effective_sample_size", e.min_effective_sample_size},
+          {"aborted", e.aborted}};
+}
+
+void print_episode(const System& system, const Config& c, const EpisodeResult& e) {
+  const json s = episode_summary(system, c, e);
+  std::printf("%s, controller %s, law %s: %s (%s)\n", system.name().c_str(), c.controller.c_str(),
+              c.law.c_str(), e.outcome.success ? "success" : "failure", e.outcome.reason.c_str());
+  std::printf("  final state      %s\n", vector_text(e.states.col(e.states.cols() - 1)).c_str());
+  std::printf("  running cost     %.6g over %lld steps\n", e.running_cost,
+              static_cast<long long>(e.controls.cols()));
+  std::printf("  true-system jumps %d, non-finite samples %lld, min effective sample size %.1f\n",
+              s["true_jumps"].get<int>(), e.nonfinite_samples, e.min_effective_sample_size);
+}
+
+int command_run(const SettingFlags& f, const std::string& trajectory, bool as_json, bool progress) {
+  const Config c = resolve_config(f);
+  const auto system = make_system(c.system);
+  const MpcSettings settings = make_mpc_settings(c, *system);
+  const EpisodeResult e = reference::run_episode(
+      *system, settings, progress_printer(show_progress(progress), "run " + c.controller));
+  if (!trajectory.empty())
+    write_file_atomically(trajectory, [&](std::ostream& out) {
+      write_episode_csv(out, *system, e, c.dt);
+    });
+  if (as_json) {
+    json s = episode_summary(*system, c, e);
+    s["settings"] = to_json(c);
+    std::cout << s.dump(2) << '\n';
+  } else {
+    print_episode(*system, c, e);
+  }
+  return e.aborted ? 1 : 0;
+}
+
+// Exact two-sided McNemar test on the discordant pairs (b: only new succeeded, c: only old).
+double mcnemar_p_value(int b, int c) {
+  const int n = b + c;
+  if (n == 0) return 1.0;
+  const boost::math::binomial_distribution<double> binomial(n, 0.5);
+  return std::min(1.0, 2.0 * boost::math::cdf(binomial, std::min(b, c)));
+}
+
+// The Wilson score interval at 95 %.
+std::pair<double, double> wilson_interval(int successes, int trials) {
+  if (trials == 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, n = trials, p = successes / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+int command_compare(const SettingFlags& f, int trials, const std::string& results_path,
+                    bool as_json, bool progress) {
+  if (trials < 1) throw InvalidSetting("trials", "must be >= 1 (got " + std::to_string(trials) + ")");
+  Config base = resolve_config(f);
+  const auto system = make_system(base.system);
+  base.controller = "new";
+  make_mpc_settings(base, *system);  // validate everything before any work
+
+  // Resume: the results file holds the settings and every finished (trial, controller).
+  json record = {{"settings", to_json(base)}, {"trials", json::array()}};
+  if (!results_path.empty() && std::ifstream(results_path)) {
+    const json previous = read_json_file(results_path);
+    if (!previous.contains("settings") || previous["settings"] != record["settings"])
+      throw InvalidSetting("results", "'" + results_path + "' was made with other settings; "
+                                      "use another file or the same settings to resume");
+    record["trials"] = previous.value("trials", json::array());
+  }
+  auto finished = [&](int trial, const std::string& controller) -> const json* {
+    for (const auto& t : record["trials"])
+      if (t["trial"] == trial && t["controller"] == controller) return &t;
+    return nullptr;
+  };
+
+  const bool show = show_progress(progress);
+  bool aborted_any = false;
+  for (int trial = 0; trial < trials; ++trial) {
+    for (const std::string controller : {"new", "old"}) {
+      if (finished(trial, controller)) continue;
+      Config c = base;
+      c.controller = controller;
+      const MpcSettings settings = make_mpc_settings(c, *system, trial);
+      const EpisodeResult e = reference::run_episode(
+          *system, settings,
+          progress_printer(show, "trial " + std::to_string(trial + 1) + "/" + std::to_string(trials) + " " + controller));
+      aborted_any |= e.aborted;
+      json s = episode_summary(*system, c, e);
+      s["trial"] = trial;
+      record["trials"].push_back(s);
+      if (!results_path.empty())
+        write_file_atomically(results_path, [&](std::ostream& out) { out << record.dump(1) << '\n'; });
+    }
+  }
+
+  // Paired comparison over trials 0..trials−1.
+  int success_new = 0, success_old = 0, only_new = 0, only_old = 0;
+  double cost_new = 0, cost_old = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const json& n = *finished(trial, "new");
+    const json& o = *finished(trial, "old");
+    const bool sn = n["success"], so = o["success"];
+    success_new += sn;
+    success_old += so;
+    only_new += sn && !so;
+    only_old += so && !sn;
+    cost_new += n["running_cost"].get<double>() / trials;
+    cost_old += o["running_cost"].get<double>() / trials;
+  }
+  const double p = mcnemar_p_value(only_new, only_old);
+  const auto ci_new = wilson_interval(success_new, trials), ci_old = wilson_interval(success_old, trials);
+  if (as_json) {
+    json out = {{"settings", to_json(base)},
+                {"trials", trials},
+                {"new", {{"successes", success_new}, {"wilson95", {ci_new.first, ci_new.second}}, {"mean_running_cost", cost_new}}},
+                {"old", {{"successes", success_old}, {"wilson95", {ci_old.first, ci_old.second}}, {"mean_running_cost", cost_old}}},
+                {"only_new_succeeded", only_new},
+                {"only_old_succeeded", only_old},
+                {"mcnemar_exact_p", p},
+                {"episodes", record["trials"]}};
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::printf("%s, law %s, %d trial(s) on the same disturbances (nu %g, sigma_j %s, %s jumps)\n",
+                base.system.c_str(), base.law.c_str(), trials, base.nu,
+                to_json(base)["sigma_j"].dump().c_str(), base.jump_scaling.c_str());
+    std::printf("  %-22s %-14s %-18s %s\n", "controller", "successes", "95% Wilson", "mean running cost");
+    std::printf("  %-22s %3d/%-10d [%.2f, %.2f]       %.6g\n", "new (jump-aware)", success_new, trials,
+                ci_new.first, ci_new.second, cost_new);
+    std::printf("  %-22s %3d/%-10d [%.2f, %.2f]       %.6g\n", "old (Gaussian-only)", success_old, trials,
+                ci_old.first, ci_old.second, cost_old);
+    std::printf("  discordant trials: only new %d, only old %d; exact McNemar p = %.3g\n", only_new,
+                only_old, p);
+    if (trials == 1) {
+      for (const auto& t : record["trials"])
+        std::printf("  %s: %s\n", t["controller"].get<std::string>().c_str(),
+                    t["outcome"].get<std::string>().c_str());
+    }
+  }
+  return aborted_any ? 1 : 0;
+}
+
+int command_simulate(const SettingFlags& f, const std::string& controls_path, const std::string& noise,
+                     const std::string& output) {
+  if (noise != "on" && noise != "off") throw InvalidSetting("noise", "must be on or off (got '" + noise + "')");
+  const Config c = resolve_config(f);
+  const auto system = make_system(c.system);
+  std::vector<std::string> header;
+  const Matrix rows = read_numeric_csv(controls_path, &header);
+  if (rows.cols() != system->control_dim())
+    throw InvalidSetting("controls file", "must have " + std::to_string(system->control_dim()) +
+                                              " columns for " + system->name() + " (got " +
+                                              std::to_string(rows.cols()) + ")");
+  if (rows.rows() == 0) throw InvalidSetting("controls file", "has no rows");
+  Config with_noise = c;
+  if (c.horizon < 1) with_noise.horizon = 1;
+  const MpcSettings settings = make_mpc_settings(with_noise, *system);
+  TrueNoiseSettings world = settings.true_noise;
+  if (noise == "off") {
+    world.sigma_d.setZero();
+    world.jump_rate = 0;
+  }
+  const NoiseSource source = reference::true_noise_source(*system, world, c.dt);
+  EpisodeResult e;
+  const Eigen::Index T = rows.rows();
+  e.states.resize(system->state_dim(), T + 1);
+  e.controls = rows.transpose();
+  e.true_diffusion.resize(system->diffusion_dim(), T);
+  e.true_marks.resize(system->jump_dim(), T);
+  e.true_jumps.assign(T, 0);
+  Vector x = settings.initial_state.size() ? settings.initial_state : system->default_initial_state();
+  e.states.col(0) = x;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    const StepNoise n = reference::draw_step_noise(source, 0, 0, t);
+    x = reference::euler_maruyama_jump_step(*system, x, e.controls.col(t), n, c.dt, world.jump_scaling);
+    e.states.col(t + 1) = x;
+    e.true_diffusion.col(t) = n.diffusion;
+    e.true_jumps[t] = n.jump;
+    e.true_marks.col(t) = n.mark;
+  }
+  write_file_atomically(output, [&](std::ostream& out) { write_episode_csv(out, *system, e, c.dt); });
+  std::printf("simulated %lld steps of %s, noise %s; final state %s; wrote %s\n",
+              static_cast<long long>(T), system->name().c_str(), noise.c_str(),
+              vector_text(x).c_str(), output.c_str());
+  return x.allFinite() ? 0 : 1;
+}
+
+int command_sample(const SettingFlags& f, unsigned long long iteration, const std::string& output) {
+  const Config c = resolve_config(f);
+  const auto system = make_system(c.system);
+  const MpcSettings settings = make_mpc_settings(c, *system);
+  SamplerSettings s = settings.sampler;
+  s.sample_jumps = settings.controller == Controller::jump_aware;
+  const reference::Sampler sampler = reference::make_sampler(*system, s);
+  write_file_atomically(output, [&](std::ostream& out) {
+    out << "sample,step";
+    for (Eigen::Index i = 0; i < system->diffusion_dim(); ++i) out << ",eps" << i;
+    out << ",jump";
+    for (Eigen::Index i = 0; i < system->jump_dim(); ++i) out << ",mark" << i;
+    out << '\n';
+    for (int m = 0; m < s.samples; ++m)
+      for (int i = 0; i < s.horizon; ++i) {
+        const StepNoise n = reference::draw_step_noise(sampler.noise, iteration, m, i);
+        out << m << ',' << i;
+        for (Eigen::Index k = 0; k < n.diffusion.size(); ++k) out << ',' << n.diffusion[k];
+        out << ',' << int(n.jump);
+        for (Eigen::Index k = 0; k < n.mark.size(); ++k) out << ',' << n.mark[k];
+        out << '\n';
+      }
+  });
+  std::printf("wrote %d samples x %d steps of noise (seed %llu, iteration %llu, c*Sigma_D, jumps %s) to %s\n",
+              s.samples, s.horizon, c.seed, iteration, s.sample_jumps ? "on" : "off", output.c_str());
+  return 0;
+}
+
+json matrix_json(const Matrix& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int command_update(const SettingFlags& f, const std::string& controls_path,
+                   unsigned long long iteration, const std::string& trace, const std::string& output) {
+  const Config c = resolve_config(f);
+  const auto system = make_system(c.system);
+  MpcSettings settings = make_mpc_settings(c, *system);
+  ControlSequence U = system->control_init().replicate(1, c.horizon);
+  if (!controls_path.empty()) {
+    const Matrix rows = read_numeric_csv(controls_path);
+    if (rows.cols() != system->control_dim() || rows.rows() != c.horizon)
+      throw InvalidSetting("controls file", "must have horizon (" + std::to_string(c.horizon) + ") rows and " +
+                                                std::to_string(system->control_dim()) + " columns (got " +
+                                                std::to_string(rows.rows()) + "x" + std::to_string(rows.cols()) + ")");
+    U = rows.transpose();
+  }
+  const Vector x = settings.initial_state.size() ? settings.initial_state : system->default_initial_state();
+  SamplerSettings s = settings.sampler;
+  s.sample_jumps = settings.controller == Controller::jump_aware;
+  const reference::Sampler sampler = reference::make_sampler(*system, s);
+  const IterationResult r = reference::optimize_control_sequence(
+      *system, sampler, settings.law, settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
+  const auto& d = r.weights.diagnostics;
+  if (!trace.empty())
+    write_file_atomically(trace, [&](std::ostream& out) {
+      json samples = json::array();
+      for (std::size_t m = 0; m < r.samples.size(); ++m) {
+        const SampleRollout& s = r.samples[m];
+        samples.push_back({{"sample", m},
+                           {"state_cost", s.state_cost},
+                           {"importance_cost", s.importance_cost},
+                           {"weight", r.weights.weights[static_cast<Eigen::Index>(m)]},
+                           {"jumps", std::vector<int>(s.jumps.begin(), s.jumps.end())},
+                           {"noise", matrix_json(s.noise.transpose())},
+                           {"marks", matrix_json(s.marks.transpose())},
+                           {"perturbation", matrix_json(s.perturbation.transpose())}});
+      }
+      json j = {{"settings", to_json(c)},
+                {"iteration", iteration},
+                {"initial_state", std::vector<double>(x.data(), x.data() + x.size())},
+                {"controls_before", matrix_json(U.transpose())},
+                {"controls_after", matrix_json(r.controls.transpose())},
+                {"diagnostics", {{"nonfinite_costs", d.nonfinite_costs}, {"infinite_costs", d.infinite_costs},
+                                 {"min_cost", d.min_cost}, {"effective_sample_size", d.effective_sample_size}}},
+                {"samples", samples}};
+      out << j.dump() << '\n';
+    });
+  if (!output.empty())
+    write_file_atomically(output, [&](std::ostream& out) {
+      for (Eigen::Index i = 0; i < r.controls.rows(); ++i) out << (i ? "," : "") << "u" << i;
+      out << '\n';
+      for (Eigen::Index j = 0; j < r.controls.cols(); ++j) {
+        for (Eigen::Index i = 0; i < r.controls.rows(); ++i) out << (i ? "," : "") << r.controls(i, j);
+        out << '\n';
+      }
+    });
+  std::printf("%s update (%s law), %d samples: min cost %.6g, effective sample size %.1f, "
+              "non-finite costs %d; u_0 %s -> %s\n",
+              system->name().c_str(), c.law.c_str(), d.samples, d.min_cost, d.effective_sample_size,
+              d.nonfinite_costs, vector_text(U.col(0)).c_str(), vector_text(r.controls.col(0)).c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mppi-jump: information-theoretic MPC on jump diffusion processes (reference implementation)"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "help for every command");
+
+  SettingFlags run_flags, compare_flags, simulate_flags, sample_flags, update_flags;
+  std::string trajectory, results, controls, noise = "on", output, trace;
+  bool as_json = false, progress = false;
+  int trials = 1;
+  unsigned long long iteration = 0;
+
+  auto* run = app.add_subcommand("run", "one closed-loop episode of Algorithm 1");
+  add_controller_flags(run, run_flags);
+  run->add_option("--trajectory", trajectory, "write states, controls and the true noise per step (CSV)");
+  run->add_flag("--json", as_json, "print the summary as JSON");
+  run->add_flag("--progress", progress, "print progress to stderr (default when stderr is a terminal)");
+
+  auto* compare = app.add_subcommand("compare", "new (jump-aware) against old (Gaussian-only) on the same disturbances");
+  add_controller_flags(compare, compare_flags);
+  compare->add_option("--trials", trials, "independent trials (each its own disturbances)");
+  compare->add_option("--results", results, "JSON file of finished trials: written after each, resumed from");
+  compare->add_flag("--json", as_json, "print the comparison as JSON");
+  compare->add_flag("--progress", progress, "print progress to stderr (default when stderr is a terminal)");
+
+  auto* simulate = app.add_subcommand("simulate", "open-loop rollout of a control sequence read from CSV");
+  add_model_flags(simulate, simulate_flags);
+  simulate->add_option("--controls", controls, "CSV with a header and one column per control, one row per step")->required();
+  simulate->add_option("--noise", noise, "on (Gaussian and jumps, true-system streams) | off");
+  simulate->add_option("--output", output, "trajectory CSV to write")->required();
+
+  auto* sample = app.add_subcommand("sample", "write the raw noise streams (ε, jump flag, mark) to CSV");
+  add_controller_flags(sample, sample_flags);
+  sample->add_option("--iteration", iteration, "the key's iteration field");
+  sample->add_option("--output", output, "CSV to write")->required();
+
+  auto* update = app.add_subcommand("update", "one optimisation iteration, with a full trace");
+  add_controller_flags(update, update_flags);
+  update->add_option("--controls", controls, "nominal controls CSV (horizon rows); default u_init");
+  update->add_option("--iteration", iteration, "the key's iteration field (and k of the step size)");
+  update->add_option("--trace", trace, "JSON with every sample's noise, costs and weight");
+  update->add_option("--output", output, "CSV of the updated controls");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "mppi-jump: error: %s\n(see mppi-jump --help)\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*run) return command_run(run_flags, trajectory, as_json, progress);
+    if (*compare) return command_compare(compare_flags, trials, results, as_json, progress);
+    if (*simulate) return command_simulate(simulate_flags, controls, noise, output);
+    if (*sample) return command_sample(sample_flags, iteration, output);
+    if (*update) return command_update(update_flags, controls, iteration, trace, output);
+  } catch (const InvalidSetting& e) {
+    std::fprintf(stderr, "mppi-jump: error: %s\n", e.what());
+    return 2;
+  } catch (const NumericalError& e) {
+    std::fprintf(stderr, "mppi-jump: numerical failure: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,20 @@
+# The serial reference implementation of the paper.
+add_library(mppi_jump_reference
+  src/noise.cpp
+  src/system.cpp
+  src/dynamics.cpp
+  src/cost.cpp
+  src/rollout.cpp
+  src/update.cpp
+  src/mpc.cpp
+  src/cartpole.cpp
+  src/quadrotor.cpp
+  src/linear.cpp
+  src/validation.cpp
+)
+add_library(mppi_jump::reference ALIAS mppi_jump_reference)
+target_include_directories(mppi_jump_reference PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(mppi_jump_reference SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(mppi_jump_reference PUBLIC Eigen3::Eigen)
+target_compile_options(mppi_jump_reference PRIVATE -Wall -Wextra -Wpedantic)

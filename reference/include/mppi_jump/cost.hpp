@@ -1,0 +1,41 @@
+#pragma once
+/// Costs: the state cost S (Eq. 5, discretised as in Eq. 34), the Girsanov matrices 𝒢 and ℬ
+/// (Eq. 23, 24), the control cost matrix R (Eq. 14), and the importance-sampled running cost
+/// q̃ (Eq. 35). All matrices are in noise coordinates (docs/errata.md E1): with
+/// Σ = B Σ_D Bᵀ and K = B⁺G, 𝒢 = GᵀΣ⁺G = KᵀΣ_D⁻¹K, ℬ = GᵀΣ⁺B = KᵀΣ_D⁻¹, BᵀΣ⁺B = Σ_D⁻¹.
+#include "mppi_jump/system.hpp"
+
+namespace mppi_jump::reference {
+
+/// 𝒢, ℬ and the map 𝒢⁻¹ℬ at one state.
+struct ImportanceMetric {
+  Matrix metric;        ///< 𝒢 = KᵀΣ_D⁻¹K, m x m (Eq. 23)
+  Matrix noise_metric;  ///< ℬ = KᵀΣ_D⁻¹, m x p (Eq. 24)
+  Matrix map;           ///< 𝒢⁻¹ℬ, m x p: noise coordinates to control space (Eq. 36)
+};
+
+/// Eq. (23), (24) and 𝒢⁻¹ℬ from K = B⁺G and Σ_D⁻¹. Throws NumericalError if 𝒢 is singular
+/// (a control direction that no noise reaches: the change of measure of Eq. 12 does not exist).
+ImportanceMetric importance_metric(const Matrix& control_channels, const Matrix& sigma_d_inverse);
+
+/// Eq. (14): R = λ 𝒢.
+Matrix control_cost_matrix(const Matrix& metric, double lambda);
+
+/// Parameters of the importance-sampled cost.
+struct ImportanceParameters {
+  double lambda = 1.0;       ///< λ, the temperature (docs/errata.md E8)
+  double exploration = 1.0;  ///< c: the sampling covariance is c Σ_D
+  double dt = 0.01;          ///< Δt
+};
+
+/// Eq. (35): q̃ = q + ½ uᵀRu + λ uᵀℬ η/√Δt + ½ λ (1 − c⁻¹) ηᵀ Σ_D⁻¹ η / Δt,
+/// with η the combined noise of the step (docs/errata.md E3, E13).
+double importance_sampled_step_cost(double state_cost, const Vector& u, const Vector& eta,
+                                    const ImportanceMetric& metric, const Matrix& sigma_d_inverse,
+                                    const ImportanceParameters& parameters);
+
+/// The control-equivalent perturbation of a step, δu = 𝒢⁻¹ℬ η / √Δt: the quantity both
+/// update laws average (Eq. 36 and 49; docs/errata.md E7).
+Vector control_perturbation(const ImportanceMetric& metric, const Vector& eta, double dt);
+
+}  // namespace mppi_jump::reference

@@ -1,0 +1,93 @@
+#pragma once
+/// The receding-horizon loop of Algorithm 1: sample, update, execute u₀, shift, append u_init,
+/// on a true system driven by its own Gaussian and jump noise.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mppi_jump/rollout.hpp"
+#include "mppi_jump/update.hpp"
+
+namespace mppi_jump {
+
+/// The paper's two controllers (Section VI).
+enum class Controller {
+  jump_aware,     ///< "new MPPI": the sampler draws jumps as the true system does
+  gaussian_only,  ///< "old MPPI": the sampler draws Gaussian noise only
+};
+
+/// The true system's disturbances (c = 1: it is the world, not the sampler).
+struct TrueNoiseSettings {
+  Matrix sigma_d;        ///< Σ_D
+  double jump_rate = 0;  ///< ν
+  Matrix sigma_j;        ///< Σ_J
+  JumpScaling jump_scaling = JumpScaling::algorithm1;
+  std::uint64_t seed = 0;
+  std::uint64_t trial = 0;  ///< the key's iteration field: trial t sees its own disturbances
+};
+
+struct MpcSettings {
+  SamplerSettings sampler;  ///< sample_jumps is set from `controller`
+  Controller controller = Controller::jump_aware;
+  UpdateLaw law = UpdateLaw::importance_sampling;
+  StepSizeSchedule step_size;  ///< αᵏ, used by the stochastic-gradient law
+  int iterations_per_step = 1;
+  int steps = 250;          ///< episode length in control steps
+  TrueNoiseSettings true_noise;
+  Vector initial_state;     ///< empty: the system's default
+  ControlSequence initial_controls;  ///< empty: u_init repeated N times
+};
+
+/// One optimisation iteration's outcome.
+struct IterationResult {
+  ControlSequence controls;  ///< the updated (and clamped) sequence
+  Weights weights;
+  std::vector<SampleRollout> samples;
+};
+
+/// A closed-loop episode.
+struct EpisodeResult {
+  Matrix states;            ///< n x (T+1)
+  Matrix controls;          ///< m x T: the executed u₀
+  Matrix true_diffusion;    ///< p x T: the true system's ε
+  std::vector<char> true_jumps;  ///< T
+  Matrix true_marks;        ///< q x T
+  double running_cost = 0;  ///< Σ (q(x_t) + ½ u_tᵀ R u_t) Δt + φ(x_T)
+  long long nonfinite_samples = 0;  ///< summed over the episode (reported)
+  double min_effective_sample_size = 0;
+  TaskOutcome outcome;
+  bool aborted = false;     ///< the true state became non-finite
+  std::string abort_reason;
+};
+
+/// Called after every control step with (step, steps, current state).
+using ProgressCallback = std::function<void(int, int, const Vector&)>;
+
+namespace reference {
+
+/// Algorithm 1's warm start: u_i ← u_{i+1} for i < N − 1, u_{N−1} ← u_init.
+ControlSequence shift_control_sequence(const ControlSequence& controls, const Vector& u_init);
+
+/// Clamp every control to the system's limits.
+ControlSequence clamp_controls(const ControlSequence& controls, const Vector& lower,
+                               const Vector& upper);
+
+/// One pass of Algorithm 1's sampling and update from state x at global iteration k.
+IterationResult optimize_control_sequence(const System& system, const Sampler& sampler,
+                                          UpdateLaw law, double step_size, const Vector& x,
+                                          const ControlSequence& controls, std::uint64_t k);
+
+/// The noise source of the true system (Purpose::true_* streams).
+NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& settings, double dt);
+
+/// Checks every setting against the system; throws InvalidSetting naming the field.
+void validate(const System& system, const MpcSettings& settings);
+
+/// Algorithm 1, start to end.
+EpisodeResult run_episode(const System& system, const MpcSettings& settings,
+                          const ProgressCallback& progress = {});
+
+}  // namespace reference
+}  // namespace mppi_jump

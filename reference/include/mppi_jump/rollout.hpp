@@ -1,0 +1,65 @@
+#pragma once
+/// The sampling loop of Algorithm 1: M rollouts of the jump diffusion from the current state
+/// under the nominal control sequence, each with its state cost S and importance-sampled
+/// cost S̃ (Eq. 34-35).
+#include <cstdint>
+#include <vector>
+
+#include "mppi_jump/cost.hpp"
+#include "mppi_jump/noise.hpp"
+#include "mppi_jump/system.hpp"
+
+namespace mppi_jump {
+
+/// Settings of the sampler (Algorithm 1's "Given").
+struct SamplerSettings {
+  int samples = 1000;             ///< M
+  int horizon = 100;              ///< N
+  double dt = 0.02;               ///< Δt
+  double lambda = 1.0;            ///< λ (temperature)
+  double exploration = 1.0;       ///< c
+  Matrix sigma_d;                 ///< Σ_D, p x p (base covariance of ε per unit time)
+  double jump_rate = 0.0;         ///< ν
+  Matrix sigma_j;                 ///< Σ_J, q x q
+  JumpScaling jump_scaling = JumpScaling::algorithm1;
+  bool sample_jumps = true;       ///< the "new" controller samples jumps; the "old" does not
+  std::uint64_t seed = 0;
+};
+
+/// One sampled trajectory X^m of Algorithm 1.
+struct SampleRollout {
+  Matrix states;             ///< n x (N+1): x_0 ... x_N
+  Matrix noise;              ///< p x N: η_j, combined noise in noise coordinates
+  Matrix perturbation;       ///< m x N: δu_j = 𝒢⁻¹ℬ(x_j) η_j / √Δt
+  std::vector<char> jumps;   ///< N: I_j
+  Matrix marks;              ///< q x N: ε_J (zero where no jump)
+  double state_cost = 0;       ///< S = φ(x_N) + Σ q(x_j) Δt (Eq. 5 discretised as Eq. 34)
+  double importance_cost = 0;  ///< S̃ = φ(x_N) + Σ q̃ Δt (Eq. 34)
+};
+
+namespace reference {
+
+/// Validated sampler settings with the factors the rollouts need (computed once).
+struct Sampler {
+  SamplerSettings settings;
+  NoiseSource noise;       ///< Purpose::sampling_* streams, L = chol(c Σ_D)
+  Matrix sigma_d_inverse;  ///< Σ_D⁻¹ (base covariance: Eq. 33, 35 use Σ, not cΣ)
+};
+
+/// Checks the settings against the system (dimensions, ranges) and factorises Σ_D, Σ_J.
+/// Throws InvalidSetting naming the field.
+Sampler make_sampler(const System& system, const SamplerSettings& settings);
+
+/// Rollout m of iteration k (Algorithm 1's "for m"): Euler–Maruyama with zero-one jumps, and
+/// the running sums of S and S̃.
+SampleRollout sample_rollout(const System& system, const Sampler& sampler, const Vector& x0,
+                             const ControlSequence& controls, std::uint64_t iteration,
+                             std::uint64_t sample);
+
+/// All M rollouts of iteration k, in sample order.
+std::vector<SampleRollout> sample_rollouts(const System& system, const Sampler& sampler,
+                                           const Vector& x0, const ControlSequence& controls,
+                                           std::uint64_t iteration);
+
+}  // namespace reference
+}  // namespace mppi_jump

@@ -1,0 +1,76 @@
+#pragma once
+/// The control-affine jump diffusion of Eq. (2) and (4):
+///     dx = (f(x) + G(x) u) dt + B(x) dw + H(x) dP,
+/// with state cost q(x) (Eq. 3) and terminal cost φ(x) (Eq. 1). Systems are time-invariant
+/// (the paper's t argument is dropped: every system of Section VI is autonomous).
+#include <string>
+
+#include "mppi_jump/types.hpp"
+
+namespace mppi_jump {
+
+/// The control and jump matrices expressed in noise coordinates:
+/// K = B⁺G (p x m) and J = B⁺H (p x q), with B⁺ the Moore–Penrose pseudo-inverse.
+/// Girsanov's theorem (Eq. 12) needs the columns of G in the range of B; see docs/errata.md E1.
+struct NoiseChannels {
+  Matrix control;  ///< K = B⁺ G
+  Matrix jump;     ///< J = B⁺ H
+};
+
+/// What a closed-loop episode achieved, judged by the system's own task (Section VI).
+struct TaskOutcome {
+  bool success = false;
+  std::string reason;  ///< short, human-readable
+};
+
+class System {
+ public:
+  virtual ~System() = default;
+
+  virtual std::string name() const = 0;
+  virtual Eigen::Index state_dim() const = 0;      ///< n
+  virtual Eigen::Index control_dim() const = 0;    ///< m
+  virtual Eigen::Index diffusion_dim() const = 0;  ///< p (dimension of dw)
+  virtual Eigen::Index jump_dim() const = 0;       ///< q (dimension of the mark)
+
+  virtual Vector drift(const Vector& x) const = 0;             ///< f(x), Eq. (4)
+  virtual Matrix control_matrix(const Vector& x) const = 0;    ///< G(x), n x m, Eq. (4)
+  virtual Matrix diffusion_matrix(const Vector& x) const = 0;  ///< B(x), n x p, Eq. (2)
+  virtual Matrix jump_matrix(const Vector& x) const = 0;       ///< H(x), n x q, Eq. (2)
+  virtual double state_cost(const Vector& x) const = 0;        ///< q(x), Eq. (3)
+  virtual double terminal_cost(const Vector& x) const = 0;     ///< φ(x), Eq. (1)
+
+  /// K = B⁺G and J = B⁺H at x. The default computes the pseudo-inverse; systems whose noise
+  /// enters through the control channels return identities.
+  virtual NoiseChannels noise_channels(const Vector& x) const;
+  /// True when noise_channels() does not depend on x (then 𝒢⁻¹ℬ is one matrix, Eq. 36).
+  virtual bool noise_channels_constant() const { return false; }
+
+  /// Control limits, applied to the nominal sequence after each update (default: none).
+  virtual Vector control_lower() const;
+  virtual Vector control_upper() const;
+  /// u_init of Algorithm 1: the value a new last control takes after the shift.
+  virtual Vector control_init() const;
+  /// The state the task starts from by default.
+  virtual Vector default_initial_state() const = 0;
+  /// Projection after every Euler step (e.g. quaternion renormalisation); default none.
+  virtual void normalize_state(Vector& /*x*/) const {}
+  /// Whether a closed-loop trajectory (n x (T+1), time step dt) completed the task.
+  virtual TaskOutcome evaluate_task(const Matrix& states, double dt) const = 0;
+  /// Names of the state components, for CSV headers.
+  virtual std::vector<std::string> state_names() const;
+};
+
+/// A system whose Brownian and jump noise enter through the control channels, B = H = G,
+/// as Section V assumes. Then K = J = I and 𝒢⁻¹ℬ = I (Section IV, after Eq. 49).
+class ControlChannelSystem : public System {
+ public:
+  Eigen::Index diffusion_dim() const final { return control_dim(); }
+  Eigen::Index jump_dim() const final { return control_dim(); }
+  Matrix diffusion_matrix(const Vector& x) const final { return control_matrix(x); }
+  Matrix jump_matrix(const Vector& x) const final { return control_matrix(x); }
+  NoiseChannels noise_channels(const Vector& x) const final;
+  bool noise_channels_constant() const final { return true; }
+};
+
+}  // namespace mppi_jump

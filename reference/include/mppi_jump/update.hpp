@@ -1,0 +1,64 @@
+#pragma once
+/// The two update laws: information-theoretic (importance sampling, Eq. 36-37) and
+/// stochastic gradient (Eq. 49). Both move the nominal controls by a weighted mean of the
+/// sampled control perturbations; they differ in the cost behind the weights (S̃ or J) and
+/// in the step size α (1 for Eq. 36).
+#include <vector>
+
+#include "mppi_jump/types.hpp"
+
+namespace mppi_jump {
+
+/// Which cost and step the update uses.
+enum class UpdateLaw {
+  importance_sampling,  ///< Eq. (36): weights exp(−S̃/λ), step 1
+  stochastic_gradient,  ///< Eq. (49): weights exp(−J/λ) with J = S, step αᵏ
+};
+
+/// What the weights looked like: reported, never hidden.
+struct WeightDiagnostics {
+  int samples = 0;
+  int nonfinite_costs = 0;           ///< NaN or −∞ costs, given weight 0 and counted here
+  int infinite_costs = 0;            ///< +∞ costs: exp(−∞) = 0 exactly
+  double min_cost = 0;               ///< the shift applied before exponentiation
+  double effective_sample_size = 0;  ///< 1 / Σ w²
+};
+
+struct Weights {
+  Vector weights;  ///< non-negative, sum to 1
+  WeightDiagnostics diagnostics;
+};
+
+/// Step sizes αᵏ = α₀ / (1 + k/k₀)^γ: constant for γ = 0, Robbins–Monro for ½ < γ ≤ 1.
+struct StepSizeSchedule {
+  double initial = 1.0;        ///< α₀
+  double decay_exponent = 0.0; ///< γ
+  double decay_offset = 1.0;   ///< k₀ > 0
+  double at(long long k) const;
+};
+
+namespace reference {
+
+/// Eq. (37)'s normalised weights w_m = exp(−(S_m − min S)/λ) / Σ exp(−(S_m − min S)/λ).
+/// Shifting by the minimum leaves the weights unchanged and keeps the best sample's weight
+/// at exp(0) = 1, so no weight overflows and at least one does not underflow.
+/// NaN (and −∞) costs get weight 0 and are counted; throws NumericalError if no cost is finite.
+Weights importance_weights(const Vector& costs, double lambda);
+
+/// The weighted mean Σ_m w_m δu^m, m x N: the bracket of Eq. (36) as estimated by Eq. (37),
+/// and the expectation ratio of Eq. (49).
+ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
+                                      const Vector& weights);
+
+/// Eq. (36): u_j ← u_j + Σ_m w_m 𝒢⁻¹ℬ η_j^m / √Δt (the perturbations already carry 𝒢⁻¹ℬ/√Δt).
+ControlSequence importance_sampling_update(const ControlSequence& controls,
+                                           const std::vector<ControlSequence>& perturbations,
+                                           const Vector& weights);
+
+/// Eq. (49): μ_j ← μ_j + αᵏ Σ_m w_m (ε_D,j + I_j ε_J,j)^m.
+ControlSequence stochastic_gradient_update(const ControlSequence& mean,
+                                           const std::vector<ControlSequence>& perturbations,
+                                           const Vector& weights, double step_size);
+
+}  // namespace reference
+}  // namespace mppi_jump

@@ -1,0 +1,67 @@
+#include "mppi_jump/cartpole.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace mppi_jump {
+
+CartPole::CartPole(CartPoleParameters parameters) : parameters_(parameters) {}
+
+double angle_from_upright(double theta) {
+  return std::remainder(theta - std::numbers::pi, 2.0 * std::numbers::pi);
+}
+
+// f(x) of Eq. (4): the cart pole's accelerations with F = 0
+Vector CartPole::drift(const Vector& x) const {
+  const auto& p = parameters_;
+  const double s = std::sin(x[2]), c = std::cos(x[2]), w = x[3];
+  const double d = p.cart_mass + p.pole_mass * s * s;
+  Vector f(4);
+  f << x[1], p.pole_mass * s * (p.pole_length * w * w + p.gravity * c) / d, w,
+      (-p.pole_mass * p.pole_length * w * w * c * s - (p.cart_mass + p.pole_mass) * p.gravity * s) /
+          (p.pole_length * d);
+  return f;
+}
+
+// G(x) of Eq. (4): how the force enters the accelerations
+Matrix CartPole::control_matrix(const Vector& x) const {
+  const auto& p = parameters_;
+  const double s = std::sin(x[2]), c = std::cos(x[2]);
+  const double d = p.cart_mass + p.pole_mass * s * s;
+  Matrix G(4, 1);
+  G << 0.0, 1.0 / d, 0.0, -c / (p.pole_length * d);
+  return G;
+}
+
+double CartPole::state_cost(const Vector& x) const {
+  const auto& p = parameters_;
+  const double up = 1.0 + std::cos(x[2]);  // 0 upright, 2 hanging
+  return p.weight_position * x[0] * x[0] + p.weight_velocity * x[1] * x[1] +
+         p.weight_angle * up * up + p.weight_angular_velocity * x[3] * x[3];
+}
+
+double CartPole::terminal_cost(const Vector& x) const {
+  return parameters_.terminal_weight * state_cost(x);
+}
+
+Vector CartPole::control_lower() const { return Vector::Constant(1, -parameters_.force_limit); }
+Vector CartPole::control_upper() const { return Vector::Constant(1, parameters_.force_limit); }
+
+Vector CartPole::default_initial_state() const { return Vector::Zero(4); }  // hanging, at rest
+
+TaskOutcome CartPole::evaluate_task(const Matrix& states, double dt) const {
+  const Eigen::Index T = states.cols() - 1;
+  const Eigen::Index window = static_cast<Eigen::Index>(std::ceil(parameters_.success_window / dt));
+  if (T < window) return {false, "episode shorter than the success window"};
+  double worst = 0;
+  for (Eigen::Index t = T - window; t <= T; ++t)
+    worst = std::max(worst, std::abs(angle_from_upright(states(2, t))));
+  if (worst <= parameters_.success_angle)
+    return {true, "upright within " + std::to_string(parameters_.success_angle) +
+                      " rad over the final " + std::to_string(parameters_.success_window) + " s"};
+  return {false, "largest angle from upright over the final window " + std::to_string(worst) + " rad"};
+}
+
+std::vector<std::string> CartPole::state_names() const { return {"x", "x_dot", "theta", "theta_dot"}; }
+
+}  // namespace mppi_jump

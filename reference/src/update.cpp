@@ -1,0 +1,72 @@
+#include "mppi_jump/update.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "mppi_jump/validation.hpp"
+
+namespace mppi_jump {
+
+double StepSizeSchedule::at(long long k) const {
+  return initial / std::pow(1.0 + static_cast<double>(k) / decay_offset, decay_exponent);
+}
+
+namespace reference {
+
+// Eq. (37), normalised, with the costs shifted by their minimum
+Weights importance_weights(const Vector& costs, double lambda) {
+  Weights result;
+  WeightDiagnostics& d = result.diagnostics;
+  d.samples = static_cast<int>(costs.size());
+  double min_cost = std::numeric_limits<double>::infinity();
+  for (double c : costs) {
+    if (std::isnan(c) || c == -std::numeric_limits<double>::infinity()) {
+      ++d.nonfinite_costs;
+    } else if (c == std::numeric_limits<double>::infinity()) {
+      ++d.infinite_costs;
+    } else {
+      min_cost = std::min(min_cost, c);
+    }
+  }
+  if (!std::isfinite(min_cost))
+    throw NumericalError("no sampled cost is finite (" + std::to_string(d.nonfinite_costs) +
+                         " NaN or -inf, " + std::to_string(d.infinite_costs) + " +inf of " +
+                         std::to_string(d.samples) + ")");
+  d.min_cost = min_cost;
+  result.weights.resize(costs.size());
+  for (Eigen::Index i = 0; i < costs.size(); ++i) {
+    const double c = costs[i];
+    const bool usable = std::isfinite(c);
+    result.weights[i] = usable ? std::exp(-(c - min_cost) / lambda) : 0.0;
+  }
+  result.weights /= result.weights.sum();  // the sum is >= 1: the best sample has weight 1
+  d.effective_sample_size = 1.0 / result.weights.squaredNorm();
+  return result;
+}
+
+// Eq. (37): Σ_m w_m δu^m
+ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
+                                      const Vector& weights) {
+  ControlSequence mean = ControlSequence::Zero(perturbations.at(0).rows(), perturbations.at(0).cols());
+  for (std::size_t m = 0; m < perturbations.size(); ++m)
+    if (weights[static_cast<Eigen::Index>(m)] != 0.0)
+      mean += weights[static_cast<Eigen::Index>(m)] * perturbations[m];
+  return mean;
+}
+
+// Eq. (36)
+ControlSequence importance_sampling_update(const ControlSequence& controls,
+                                           const std::vector<ControlSequence>& perturbations,
+                                           const Vector& weights) {
+  return controls + weighted_perturbation(perturbations, weights);
+}
+
+// Eq. (49)
+ControlSequence stochastic_gradient_update(const ControlSequence& mean,
+                                           const std::vector<ControlSequence>& perturbations,
+                                           const Vector& weights, double step_size) {
+  return mean + step_size * weighted_perturbation(perturbations, weights);
+}
+
+}  // namespace reference
+}  // namespace mppi_jump

@@ -1,0 +1,17 @@
+include(GoogleTest)
+add_executable(unit_tests
+  test_systems.cpp
+  test_noise.cpp
+  test_dynamics_cost.cpp
+  test_update.cpp
+  test_mpc.cpp
+)
+target_link_libraries(unit_tests PRIVATE mppi_jump::reference GTest::gtest_main)
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
+
+# The program's error paths, run as a user would run it.
+add_executable(cli_tests test_cli.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(cli_tests PRIVATE MPPI_JUMP_BINARY="$<TARGET_FILE:mppi-jump>")
+add_dependencies(cli_tests mppi-jump)
+gtest_discover_tests(cli_tests PROPERTIES LABELS unit)

@@ -1,0 +1,175 @@
+// The program's error paths: one clear message naming the field, exit status 2, and no
+// output file half-written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& arguments) {
+  const std::string command = std::string(MPPI_JUMP_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 512> buffer{};
+  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int raw = pipe ? pclose(pipe) : -1;
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("mppi_jump_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
+  // A failing command: status 2, a message naming `field`, and `output` not created.
+  void expect_rejected(const std::string& arguments, const std::string& field, const std::string& output = "") {
+    const Result r = run(arguments);
+    EXPECT_EQ(r.status, 2) << arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(field), std::string::npos) << "expected '" << field << "' in: " << r.output;
+    if (!output.empty()) {
+      EXPECT_FALSE(fs::exists(path(output))) << output;
+      for (const auto& entry : fs::directory_iterator(dir_))
+        EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+    }
+  }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, HelpOnEveryCommand) {
+  for (const std::string command : {"", "run ", "compare ", "simulate ", "sample ", "update "}) {
+    const Result r = run(command + "--help");
+    EXPECT_EQ(r.status, 0) << command;
+    EXPECT_NE(r.output.find("--"), std::string::npos);
+  }
+  const Result none = run("");
+  EXPECT_NE(none.status, 0);
+}
+
+TEST_F(Cli, RejectsBadNumbersNamingTheField) {
+  const std::string out = path("t.csv");
+  expect_rejected("run --system pendulum --trajectory " + out, "system", "t.csv");
+  expect_rejected("run --samples 0 --trajectory " + out, "samples", "t.csv");
+  expect_rejected("run --samples -3", "samples");
+  expect_rejected("run --samples 2.5", "samples");
+  expect_rejected("run --horizon 0", "horizon");
+  expect_rejected("run --lambda -1", "lambda");
+  expect_rejected("run --lambda nan", "lambda");
+  expect_rejected("run --lambda inf", "lambda");
+  expect_rejected("run --dt 0", "dt");
+  expect_rejected("run --exploration 0", "exploration");
+  expect_rejected("run --nu -0.1", "nu");
+  expect_rejected("run --nu 50 --dt 0.02 --trajectory " + out, "nu", "t.csv");  // ν·Δt = 1
+  expect_rejected("run --sigma-d -0.5", "sigma_d");
+  expect_rejected("run --sigma-d 0", "sigma_d");
+  expect_rejected("run --sigma-d 1,2", "sigma_d");  // cart pole: p = 1
+  expect_rejected("run --sigma-j abc", "sigma_j");
+  expect_rejected("run --sigma-j -1", "sigma_j");
+  expect_rejected("run --steps 0", "steps");
+  expect_rejected("run --controller newest", "controller");
+  expect_rejected("run --law gd", "law");
+  expect_rejected("run --jump-scaling none", "jump_scaling");
+  expect_rejected("run --seed -1", "seed");
+  expect_rejected("run --alpha 0", "alpha");
+  expect_rejected("run --initial-state 1,2,3", "initial_state");
+  expect_rejected("compare --trials 0", "trials");
+  expect_rejected("run --unknown-flag 3", "unknown-flag");
+}
+
+TEST_F(Cli, RejectsBadConfigFiles) {
+  const std::string out = path("t.csv");
+  expect_rejected("run --config " + path("missing.json"), "config");
+  write("bad.json", "{ \"samples\": 10, ");
+  expect_rejected("run --config " + path("bad.json") + " --trajectory " + out, "config", "t.csv");
+  write("list.json", "[1, 2]");
+  expect_rejected("run --config " + path("list.json"), "config");
+  write("unknown.json", "{\"sampels\": 10}");
+  expect_rejected("run --config " + path("unknown.json"), "sampels");
+  write("type.json", "{\"samples\": \"many\"}");
+  expect_rejected("run --config " + path("type.json"), "samples");
+  // Quadrotor Σ_J: a non-symmetric and an indefinite 4x4 matrix, and the wrong size.
+  write("asym.json", "{\"system\": \"quadrotor\", \"sigma_j\": [[1,0.5,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}");
+  expect_rejected("run --config " + path("asym.json"), "sigma_j");
+  write("indef.json", "{\"system\": \"quadrotor\", \"sigma_d\": [[1,2,0,0],[2,1,0,0],[0,0,1,0],[0,0,0,1]]}");
+  expect_rejected("run --config " + path("indef.json"), "sigma_d");
+  write("size.json", "{\"system\": \"quadrotor\", \"sigma_d\": [[1,0],[0,1]]}");
+  expect_rejected("run --config " + path("size.json"), "sigma_d");
+}
+
+TEST_F(Cli, FlagsWinOverTheConfigFile) {
+  write("c.json", "{\"samples\": 0}");
+  // The file alone is invalid; the flag replaces the value. A tiny, fast episode.
+  const Result r = run("run --config " + path("c.json") + " --samples 4 --horizon 5 --steps 2 --json");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("\"samples\": 4"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, RejectsBadControlFiles) {
+  const std::string out = "traj.csv";
+  expect_rejected("simulate --controls " + path("none.csv") + " --output " + path(out), "controls", out);
+  write("two.csv", "u0,u1\n1,2\n");
+  expect_rejected("simulate --controls " + path("two.csv") + " --output " + path(out), "columns", out);
+  write("text.csv", "u0\n1\nabc\n");
+  expect_rejected("simulate --controls " + path("text.csv") + " --output " + path(out), "abc", out);
+  write("ragged.csv", "u0\n1\n2,3\n");
+  expect_rejected("simulate --controls " + path("ragged.csv") + " --output " + path(out), "columns", out);
+  write("ok.csv", "u0\n1\n2\n");
+  expect_rejected("simulate --controls " + path("ok.csv") + " --noise maybe --output " + path(out), "noise", out);
+  expect_rejected("update --controls " + path("ok.csv") + " --horizon 5 --samples 3", "controls");
+  expect_rejected("run --trajectory /nonexistent-dir/t.csv --samples 2 --horizon 3 --steps 1", "output file");
+}
+
+TEST_F(Cli, WritesEveryOutputItPromises) {
+  write("u.csv", "u0\n1\n-1\n0.5\n");
+  Result r = run("simulate --controls " + path("u.csv") + " --noise off --output " + path("sim.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream sim(path("sim.csv"));
+  std::string header;
+  std::getline(sim, header);
+  EXPECT_EQ(header, "t,x,x_dot,theta,theta_dot,u0,eps0,jump,mark0");
+  r = run("sample --samples 3 --horizon 4 --nu 10 --output " + path("noise.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  int lines = 0;
+  std::ifstream noise(path("noise.csv"));
+  for (std::string line; std::getline(noise, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 3 * 4);
+  r = run("update --samples 5 --horizon 6 --trace " + path("trace.json") + " --output " + path("u_new.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("trace.json")));
+  EXPECT_TRUE(fs::exists(path("u_new.csv")));
+  r = run("run --samples 4 --horizon 5 --steps 3 --trajectory " + path("run.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(path("run.csv")));
+}
+
+TEST_F(Cli, CompareResumesFromItsResultsFile) {
+  const std::string results = path("results.json");
+  const std::string args = "compare --samples 4 --horizon 5 --steps 3 --trials 2 --json --results " + results;
+  Result first = run(args);
+  ASSERT_EQ(first.status, 0) << first.output;
+  const auto written = fs::last_write_time(results);
+  Result again = run(args);  // everything finished: nothing rerun, same answer
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(fs::last_write_time(results), written);
+  EXPECT_EQ(first.output, again.output);
+  expect_rejected("compare --samples 5 --horizon 5 --steps 3 --trials 2 --results " + results, "results");
+}

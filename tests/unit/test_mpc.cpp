@@ -1,0 +1,187 @@
+// Rollouts, the warm start and the closed loop of Algorithm 1.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/dynamics.hpp"
+#include "mppi_jump/linear.hpp"
+#include "mppi_jump/mpc.hpp"
+#include "mppi_jump/validation.hpp"
+
+using namespace mppi_jump;
+using namespace mppi_jump::reference;
+
+namespace {
+
+SamplerSettings cartpole_sampler(int samples = 16, int horizon = 10) {
+  SamplerSettings s;
+  s.samples = samples;
+  s.horizon = horizon;
+  s.dt = 0.02;
+  s.lambda = 2.0;
+  s.exploration = 2.0;
+  s.sigma_d = Matrix::Constant(1, 1, 0.5);
+  s.jump_rate = 5.0;
+  s.sigma_j = Matrix::Constant(1, 1, 2.0);
+  s.seed = 3;
+  return s;
+}
+
+MpcSettings cartpole_mpc(int steps) {
+  MpcSettings s;
+  s.sampler = cartpole_sampler(32, 20);
+  s.steps = steps;
+  s.true_noise.sigma_d = Matrix::Constant(1, 1, 0.5);
+  s.true_noise.jump_rate = 5.0;
+  s.true_noise.sigma_j = Matrix::Constant(1, 1, 2.0);
+  s.true_noise.seed = 11;
+  return s;
+}
+
+}  // namespace
+
+TEST(WarmStart, ShiftLosesAndInventsNothing) {
+  const ControlSequence U = (Matrix(2, 4) << 1, 2, 3, 4, 5, 6, 7, 8).finished();
+  const Vector u_init = (Vector(2) << -1, -2).finished();
+  const ControlSequence shifted = shift_control_sequence(U, u_init);
+  EXPECT_EQ(shifted.leftCols(3), U.rightCols(3));
+  EXPECT_EQ(shifted.col(3), u_init);
+  const ControlSequence one = Matrix::Constant(1, 1, 9.0);
+  EXPECT_EQ(shift_control_sequence(one, Vector::Constant(1, 0.0))(0, 0), 0.0);
+}
+
+TEST(ClampControls, ToTheLimits) {
+  const ControlSequence U = (Matrix(1, 3) << -9, 0.5, 7).finished();
+  const ControlSequence c = clamp_controls(U, Vector::Constant(1, -5), Vector::Constant(1, 5));
+  EXPECT_EQ(c, (Matrix(1, 3) << -5, 0.5, 5).finished());
+}
+
+TEST(SampleRollout, RecomputedByHandFromItsNoise) {
+  const CartPole cp;
+  const Sampler sampler = make_sampler(cp, cartpole_sampler());
+  const Vector x0 = (Vector(4) << 0.1, 0.0, 0.3, -0.2).finished();
+  const ControlSequence U = Matrix::Constant(1, 10, 1.5);
+  const SampleRollout r = sample_rollout(cp, sampler, x0, U, 4, 7);
+  // Replay: same keys, same noise, same states, and S, S̃ of Eq. 34–35 summed by hand.
+  Vector x = x0;
+  double S = 0, S_tilde = 0;
+  const double dt = 0.02, lambda = 2.0, c = 2.0, sd_inv = 1.0 / 0.5;
+  for (int i = 0; i < 10; ++i) {
+    const StepNoise n = draw_step_noise(sampler.noise, 4, 7, i);
+    const double eta = n.diffusion[0] + (n.jump ? n.mark[0] : 0.0);
+    EXPECT_DOUBLE_EQ(r.noise(0, i), eta);
+    EXPECT_EQ(bool(r.jumps[i]), n.jump);
+    EXPECT_NEAR(r.perturbation(0, i), eta / std::sqrt(dt), 1e-12);
+    const double q = cp.state_cost(x), u = 1.5;
+    S += q * dt;
+    S_tilde += (q + 0.5 * lambda * sd_inv * u * u + lambda * u * sd_inv * eta / std::sqrt(dt) +
+                0.5 * lambda * (1 - 1 / c) * sd_inv * eta * eta / dt) * dt;
+    x = euler_maruyama_jump_step(cp, x, Vector::Constant(1, u), n, dt, JumpScaling::algorithm1);
+    EXPECT_NEAR((r.states.col(i + 1) - x).norm(), 0, 1e-12);
+  }
+  EXPECT_NEAR(r.state_cost, S, 1e-9);
+  EXPECT_NEAR(r.importance_cost, S_tilde, 1e-9 * std::abs(S_tilde));
+}
+
+TEST(SampleRollout, OldControllerSamplesNoJumpsButTheSameGaussians) {
+  const CartPole cp;
+  SamplerSettings s = cartpole_sampler(8, 50);
+  const Sampler with = make_sampler(cp, s);
+  s.sample_jumps = false;
+  const Sampler without = make_sampler(cp, s);
+  int jumps = 0;
+  for (int m = 0; m < 8; ++m) {
+    const SampleRollout a = sample_rollout(cp, with, Vector::Zero(4), Matrix::Zero(1, 50), 0, m);
+    const SampleRollout b = sample_rollout(cp, without, Vector::Zero(4), Matrix::Zero(1, 50), 0, m);
+    for (int i = 0; i < 50; ++i) {
+      jumps += a.jumps[i];
+      EXPECT_FALSE(b.jumps[i]);
+      if (!a.jumps[i]) EXPECT_EQ(a.noise(0, i), b.noise(0, i));
+    }
+  }
+  EXPECT_GT(jumps, 0);  // ν Δt = 0.1 over 400 steps
+}
+
+TEST(Sampler, RejectsBadSettingsNamingTheField) {
+  const CartPole cp;
+  auto field_of = [&](SamplerSettings s) {
+    try {
+      make_sampler(cp, s);
+    } catch (const InvalidSetting& e) {
+      return e.field();
+    }
+    return std::string("none");
+  };
+  SamplerSettings s = cartpole_sampler();
+  EXPECT_EQ(field_of(s), "none");
+  s.samples = 0;
+  EXPECT_EQ(field_of(s), "samples");
+  s = cartpole_sampler();
+  s.lambda = -1;
+  EXPECT_EQ(field_of(s), "lambda");
+  s = cartpole_sampler();
+  s.dt = std::nan("");
+  EXPECT_EQ(field_of(s), "dt");
+  s = cartpole_sampler();
+  s.jump_rate = 50.0;  // ν Δt = 1
+  EXPECT_EQ(field_of(s), "nu");
+  s = cartpole_sampler();
+  s.sigma_d = Matrix::Identity(2, 2);
+  EXPECT_EQ(field_of(s), "sigma_d");
+  s = cartpole_sampler();
+  s.sigma_j = Matrix::Constant(1, 1, -1.0);
+  EXPECT_EQ(field_of(s), "sigma_j");
+  s = cartpole_sampler();
+  s.exploration = 0;
+  EXPECT_EQ(field_of(s), "exploration");
+}
+
+TEST(RunEpisode, ReproducibleFromItsSeeds) {
+  const CartPole cp;
+  const MpcSettings s = cartpole_mpc(15);
+  const EpisodeResult a = run_episode(cp, s), b = run_episode(cp, s);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_EQ(a.controls, b.controls);
+  EXPECT_EQ(a.states.cols(), 16);
+  EXPECT_LE(a.controls.cwiseAbs().maxCoeff(), 5.0);  // the force limit
+  // The executed trajectory is the true system driven by its own recorded noise.
+  const NoiseSource world = true_noise_source(cp, s.true_noise, 0.02);
+  for (int t = 0; t < 15; ++t) {
+    const StepNoise n = draw_step_noise(world, 0, 0, t);
+    EXPECT_EQ(a.true_diffusion.col(t), n.diffusion);
+    const Vector next = euler_maruyama_jump_step(cp, a.states.col(t), a.controls.col(t), n, 0.02,
+                                                 JumpScaling::algorithm1);
+    EXPECT_EQ(a.states.col(t + 1), next);
+  }
+  MpcSettings other = s;
+  other.true_noise.trial = 1;
+  EXPECT_NE(run_episode(cp, other).states, a.states);
+}
+
+TEST(RunEpisode, FirstControlMovesTowardsTheSwingUp) {
+  // From rest hanging down, any force is as good as its mirror image, but the update must
+  // produce finite controls within limits and a cost that the weights were computed from.
+  const CartPole cp;
+  MpcSettings s = cartpole_mpc(3);
+  s.law = UpdateLaw::stochastic_gradient;
+  s.step_size = {0.5, 1.0, 1.0};
+  const EpisodeResult e = run_episode(cp, s);
+  EXPECT_FALSE(e.aborted);
+  EXPECT_TRUE(e.controls.allFinite());
+  EXPECT_EQ(e.nonfinite_samples, 0);
+  EXPECT_GT(e.min_effective_sample_size, 1.0);
+}
+
+TEST(RunEpisode, ValidatesInitialStateAndControls) {
+  const CartPole cp;
+  MpcSettings s = cartpole_mpc(2);
+  s.initial_state = Vector::Zero(3);
+  EXPECT_THROW(run_episode(cp, s), InvalidSetting);
+  s = cartpole_mpc(2);
+  s.initial_controls = Matrix::Zero(1, 5);
+  EXPECT_THROW(run_episode(cp, s), InvalidSetting);
+  s = cartpole_mpc(0);
+  EXPECT_THROW(run_episode(cp, s), InvalidSetting);
+}

@@ -1,0 +1,91 @@
+// Both update laws on small cases worked out by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mppi_jump/update.hpp"
+#include "mppi_jump/validation.hpp"
+
+using namespace mppi_jump;
+using namespace mppi_jump::reference;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+Vector costs(std::initializer_list<double> c) {
+  Vector v(static_cast<Eigen::Index>(c.size()));
+  Eigen::Index i = 0;
+  for (double x : c) v[i++] = x;
+  return v;
+}
+}  // namespace
+
+TEST(ImportanceWeights, HandComputed) {
+  // Costs 1, 2, 3 at λ = 1: weights ∝ 1, e⁻¹, e⁻².
+  const Weights w = importance_weights(costs({1, 2, 3}), 1.0);
+  const double z = 1 + std::exp(-1.0) + std::exp(-2.0);
+  EXPECT_NEAR(w.weights[0], 1 / z, 1e-15);
+  EXPECT_NEAR(w.weights[1], std::exp(-1.0) / z, 1e-15);
+  EXPECT_NEAR(w.weights[2], std::exp(-2.0) / z, 1e-15);
+  EXPECT_DOUBLE_EQ(w.diagnostics.min_cost, 1.0);
+  EXPECT_NEAR(w.diagnostics.effective_sample_size, 1.0 / w.weights.squaredNorm(), 1e-12);
+}
+
+TEST(ImportanceWeights, AllButOneUnderflow) {
+  // Without the shift exp(−1e6) underflows for every sample and 0/0 follows; with it the best
+  // sample keeps weight exactly 1.
+  const Weights w = importance_weights(costs({1e6 + 5000, 1e6, 1e6 + 800}), 1.0);
+  EXPECT_EQ(w.weights[0], 0.0);
+  EXPECT_EQ(w.weights[1], 1.0);
+  EXPECT_EQ(w.weights[2], 0.0);
+  EXPECT_DOUBLE_EQ(w.diagnostics.effective_sample_size, 1.0);
+}
+
+TEST(ImportanceWeights, NonFiniteCostsAreCountedNotAveraged) {
+  const Weights w = importance_weights(costs({2, kNaN, kInf, 2}), 0.5);
+  EXPECT_EQ(w.diagnostics.nonfinite_costs, 1);
+  EXPECT_EQ(w.diagnostics.infinite_costs, 1);
+  EXPECT_EQ(w.weights[1], 0.0);
+  EXPECT_EQ(w.weights[2], 0.0);
+  EXPECT_DOUBLE_EQ(w.weights[0], 0.5);
+  EXPECT_THROW(importance_weights(costs({kNaN, kInf, -kInf}), 1.0), NumericalError);
+}
+
+TEST(ImportanceSamplingUpdate, HandComputedEq36) {
+  // Two samples, m = 1, N = 2: U + w₀ δu⁰ + w₁ δu¹.
+  const ControlSequence U = (Matrix(1, 2) << 1.0, -1.0).finished();
+  const std::vector<ControlSequence> du = {(Matrix(1, 2) << 2.0, 0.0).finished(),
+                                           (Matrix(1, 2) << -4.0, 6.0).finished()};
+  const Weights w = importance_weights(costs({0.0, std::log(3.0)}), 1.0);  // weights ¾, ¼
+  EXPECT_NEAR(w.weights[0], 0.75, 1e-15);
+  const ControlSequence updated = importance_sampling_update(U, du, w.weights);
+  EXPECT_NEAR(updated(0, 0), 1.0 + 0.75 * 2.0 + 0.25 * -4.0, 1e-15);
+  EXPECT_NEAR(updated(0, 1), -1.0 + 0.25 * 6.0, 1e-15);
+}
+
+TEST(StochasticGradientUpdate, HandComputedEq49) {
+  const ControlSequence mu = (Matrix(2, 1) << 0.5, 0.0).finished();
+  const std::vector<ControlSequence> du = {(Matrix(2, 1) << 1.0, 2.0).finished(),
+                                           (Matrix(2, 1) << 3.0, -2.0).finished()};
+  const Vector w = (Vector(2) << 0.5, 0.5).finished();
+  const ControlSequence updated = stochastic_gradient_update(mu, du, w, 0.1);
+  EXPECT_NEAR(updated(0, 0), 0.5 + 0.1 * 2.0, 1e-15);
+  EXPECT_NEAR(updated(1, 0), 0.0, 1e-15);
+  // α = 1 and the same weights: the two laws give the same numbers.
+  EXPECT_EQ(stochastic_gradient_update(mu, du, w, 1.0), importance_sampling_update(mu, du, w));
+}
+
+TEST(WeightedPerturbation, ZeroWeightsIgnoreNonFinitePerturbations) {
+  const std::vector<ControlSequence> du = {Matrix::Constant(1, 1, 2.0), Matrix::Constant(1, 1, kNaN)};
+  const Vector w = (Vector(2) << 1.0, 0.0).finished();
+  EXPECT_DOUBLE_EQ(weighted_perturbation(du, w)(0, 0), 2.0);
+}
+
+TEST(StepSizeSchedule, ConstantAndRobbinsMonro) {
+  EXPECT_DOUBLE_EQ((StepSizeSchedule{0.3, 0.0, 1.0}.at(1000)), 0.3);
+  const StepSizeSchedule rm{1.0, 1.0, 10.0};
+  EXPECT_DOUBLE_EQ(rm.at(0), 1.0);
+  EXPECT_DOUBLE_EQ(rm.at(10), 0.5);
+  EXPECT_DOUBLE_EQ(rm.at(90), 0.1);
+}
