@@ -17,11 +17,11 @@ Eigen::Vector3d body_z(const Vector& s) {
 
 Quadrotor::Quadrotor(QuadrotorParameters parameters) : parameters_(parameters) {}
 
-// f(x) of Eq. (4): ṗ = v, v̇ = −g e₃, q̇ = ½ q ⊗ (0, ω), ω̇ = −ω/τ
+// f(x) of Eq. (4): ṗ = v, v̇ = g (R(q) e₃ − e₃) (hover thrust), q̇ = ½ q ⊗ (0, ω), ω̇ = −ω/τ
 Vector Quadrotor::drift(const Vector& s) const {
   Vector f = Vector::Zero(13);
   f.segment<3>(P) = s.segment<3>(V);
-  f[V + 2] = -parameters_.gravity;
+  f.segment<3>(V) = parameters_.gravity * (body_z(s) - Eigen::Vector3d::UnitZ());
   const double w = s[Q], x = s[Q + 1], y = s[Q + 2], z = s[Q + 3];
   const double a = s[W], b = s[W + 1], c = s[W + 2];
   // Hamilton product q ⊗ (0, ω)
@@ -33,7 +33,7 @@ Vector Quadrotor::drift(const Vector& s) const {
   return f;
 }
 
-// G(x) of Eq. (4): rates through ω̇ = u_ω/τ, thrust through v̇ = (T/m) R(q) e₃
+// G(x) of Eq. (4): rates through ω̇ = u_ω/τ, thrust from hover through v̇ = (u_T/m) R(q) e₃
 Matrix Quadrotor::control_matrix(const Vector& s) const {
   Matrix G = Matrix::Zero(13, 4);
   G.block<3, 3>(W, 0) = Eigen::Matrix3d::Identity() / parameters_.time_constant;
@@ -57,20 +57,16 @@ double Quadrotor::terminal_cost(const Vector& s) const {
 
 Vector Quadrotor::control_lower() const {
   Vector lo(4);
-  lo << -parameters_.rate_limit, -parameters_.rate_limit, -parameters_.rate_limit, 0.0;
+  lo << -parameters_.rate_limit, -parameters_.rate_limit, -parameters_.rate_limit,
+      -parameters_.mass * parameters_.gravity;
   return lo;
 }
 
 Vector Quadrotor::control_upper() const {
   Vector hi(4);
-  hi << parameters_.rate_limit, parameters_.rate_limit, parameters_.rate_limit, parameters_.thrust_max;
+  hi << parameters_.rate_limit, parameters_.rate_limit, parameters_.rate_limit,
+      parameters_.thrust_max - parameters_.mass * parameters_.gravity;
   return hi;
-}
-
-Vector Quadrotor::control_init() const {
-  Vector u = Vector::Zero(4);
-  u[3] = parameters_.mass * parameters_.gravity;
-  return u;
 }
 
 Vector Quadrotor::default_initial_state() const {

@@ -81,8 +81,11 @@ TEST(CartPole, CostAndTask) {
 TEST(Quadrotor, HoverIsAnEquilibrium) {
   const Quadrotor quad;
   const Vector s = quad.default_initial_state();
+  EXPECT_EQ(quad.control_init(), Vector::Zero(4));  // u_T is measured from hover
   const Vector xdot = quad.drift(s) + quad.control_matrix(s) * quad.control_init();
   EXPECT_NEAR(xdot.norm(), 0.0, 1e-14);
+  EXPECT_NEAR(quad.control_lower()[3], -9.81, 1e-15);
+  EXPECT_NEAR(quad.control_upper()[3], 36.0 - 9.81, 1e-15);
 }
 
 TEST(Quadrotor, MatchesEigenQuaternionKinematics) {
@@ -106,7 +109,8 @@ TEST(Quadrotor, MatchesEigenQuaternionKinematics) {
   // ṗ = v
   EXPECT_NEAR((xdot.segment<3>(0) - s.segment<3>(3)).norm(), 0.0, 1e-15);
   // v̇ = (T/m) R(q) e₃ − g e₃, R from Eigen
-  const Eigen::Vector3d vdot = u[3] / p.mass * q.toRotationMatrix().col(2) - Eigen::Vector3d(0, 0, p.gravity);
+  const double thrust = u[3] + p.mass * p.gravity;  // u_T is thrust minus hover thrust
+  const Eigen::Vector3d vdot = thrust / p.mass * q.toRotationMatrix().col(2) - Eigen::Vector3d(0, 0, p.gravity);
   EXPECT_NEAR((xdot.segment<3>(3) - vdot).norm(), 0.0, 1e-13);
   // q̇ = ½ q ⊗ (0, ω), product from Eigen
   const Eigen::Quaterniond prod = q * Eigen::Quaterniond(0, omega.x(), omega.y(), omega.z());

@@ -2,8 +2,12 @@
 /// The quadrotor of Section VI (fly to a target), as in ACDSLab/MPPI-Generic's
 /// quadrotor_dynamics (see ../shared/models.md). State (13): position p, velocity v,
 /// attitude quaternion q = (w, x, y, z), body rates ω. Controls (4): commanded body rates
-/// u_ω and collective thrust T. Noise through the control channels (B = H = G).
+/// u_ω and the collective thrust *measured from hover*, u_T = T − m g. Noise through the
+/// control channels (B = H = G).
 ///   ṗ = v,  v̇ = (T/m) R(q) e₃ − g e₃,  q̇ = ½ q ⊗ (0, ω),  ω̇ = (u_ω − ω)/τ
+/// so f contains g (R(q) e₃ − e₃) and G the columns I/τ (rates) and R(q) e₃ / m (thrust).
+/// Why from hover: Eq. (14) fixes the control cost at R = λ Σ_D⁻¹; measured from zero it
+/// would charge hovering itself (≈ ½ λ (m g)²/σ_T² per second) and pull every sample down.
 /// The quaternion is renormalised after every step.
 #include "mppi_jump/system.hpp"
 
@@ -13,7 +17,7 @@ struct QuadrotorParameters {
   double mass = 1.0;          ///< m [kg]
   double time_constant = 0.25;///< τ [s], each axis
   double gravity = 9.81;      ///< g [m/s²]
-  double thrust_max = 36.0;   ///< T ∈ [0, thrust_max] [N]
+  double thrust_max = 36.0;   ///< T ∈ [0, thrust_max] [N], i.e. u_T ∈ [−m g, thrust_max − m g]
   double rate_limit = 5.0;    ///< |u_ω| ≤ rate_limit [rad/s]
   Eigen::Vector3d start{0.0, 0.0, 1.0};   ///< initial position, at rest, level [m]
   Eigen::Vector3d target{4.0, 4.0, 2.0};  ///< target position [m]
@@ -41,7 +45,6 @@ class Quadrotor final : public ControlChannelSystem {
   double terminal_cost(const Vector& x) const override;
   Vector control_lower() const override;
   Vector control_upper() const override;
-  Vector control_init() const override;  ///< hover: zero rates, thrust m g
   Vector default_initial_state() const override;
   void normalize_state(Vector& x) const override;
   TaskOutcome evaluate_task(const Matrix& states, double dt) const override;
