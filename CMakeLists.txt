@@ -16,6 +16,10 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_subdirectory(reference)
 add_subdirectory(app)
+option(MPPI_JUMP_BENCHMARKS "Build the benchmarks in bench/" ON)
+if(MPPI_JUMP_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -50,17 +50,18 @@ Config default_config(const std::string& system) {
     c.sigma_j.diagonal = {2.0};  // Table I
     c.steps = 500;               // 10 s
   } else if (system == "quadrotor") {
-    // MPPI-Generic's hover test: dt 0.01, horizon 150, λ 4, noise std 0.5 rad/s and 2 N
-    // (control-equivalent; Σ_D = std² Δt); the paper: 3000 samples.
+    // MPPI-Generic's hover test: dt 0.01, horizon 150, λ 4; the paper: 3000 samples. Its
+    // noise (0.5 rad/s, 2 N) is too small to fly to a target: with it the importance weights
+    // collapse (errata E15), so we sample 2 rad/s and 5 N (control-equivalent; Σ_D = std² Δt).
     c.samples = 3000;
     c.horizon = 150;
     c.dt = 0.01;
     c.lambda = 4.0;
     c.exploration = 1.0;
-    c.sigma_d.diagonal = {0.25 * 0.01, 0.25 * 0.01, 0.25 * 0.01, 4.0 * 0.01};
+    c.sigma_d.diagonal = {4.0 * 0.01, 4.0 * 0.01, 4.0 * 0.01, 25.0 * 0.01};
     c.nu = 0.2;                  // Table II
     c.sigma_j.diagonal = {5.0};  // Table II
-    c.steps = 400;               // 4 s
+    c.steps = 600;               // 6 s
   } else {
     throw InvalidSetting("system", "must be cartpole or quadrotor (got '" + system + "')");
   }

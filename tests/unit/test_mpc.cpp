@@ -185,3 +185,23 @@ TEST(RunEpisode, ValidatesInitialStateAndControls) {
   s = cartpole_mpc(0);
   EXPECT_THROW(run_episode(cp, s), InvalidSetting);
 }
+
+TEST(UpdateLaws, ReduceToEachOtherWhenImportanceTermsVanish) {
+  // Section IV after Eq. (49): B = H = G, α = 1, u = 0, c = 1 ⇒ S̃ = S and Eq. 36 = Eq. 49.
+  const CartPole cp;
+  SamplerSettings s = cartpole_sampler(64, 30);
+  s.exploration = 1.0;
+  const Sampler sampler = make_sampler(cp, s);
+  const Vector x = (Vector(4) << 0.0, 0.1, 0.5, 0.0).finished();
+  const ControlSequence zero = Matrix::Zero(1, 30);
+  const IterationResult is = optimize_control_sequence(cp, sampler, UpdateLaw::importance_sampling, 1.0, x, zero, 2);
+  const IterationResult sg = optimize_control_sequence(cp, sampler, UpdateLaw::stochastic_gradient, 1.0, x, zero, 2);
+  for (const SampleRollout& r : is.samples) EXPECT_NEAR(r.importance_cost, r.state_cost, 1e-9 * r.state_cost);
+  EXPECT_LT((is.controls - sg.controls).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(is.controls.cwiseAbs().maxCoeff(), 0.0);  // and the update did something
+  // With u ≠ 0 the importance terms are back and the laws differ.
+  const ControlSequence u = Matrix::Constant(1, 30, 2.0);
+  const IterationResult is_u = optimize_control_sequence(cp, sampler, UpdateLaw::importance_sampling, 1.0, x, u, 2);
+  const IterationResult sg_u = optimize_control_sequence(cp, sampler, UpdateLaw::stochastic_gradient, 1.0, x, u, 2);
+  EXPECT_GT((is_u.controls - sg_u.controls).cwiseAbs().maxCoeff(), 1e-6);
+}
