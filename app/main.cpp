@@ -323,6 +323,7 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
     std::printf("  discordant trials: only new %d, only old %d; exact McNemar p = %.3g\n", only_new,
                 only_old, p);
     if (trials == 1) {
+      std::printf("  (one trial is an anecdote; --trials K gives rates and the paired test)\n");
       for (const auto& t : record["trials"])
         std::printf("  %s: %s\n", t["controller"].get<std::string>().c_str(),
                     t["outcome"].get<std::string>().c_str());

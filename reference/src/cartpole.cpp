@@ -1,6 +1,7 @@
 #include "mppi_jump/cartpole.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace mppi_jump {
@@ -53,13 +54,22 @@ TaskOutcome CartPole::evaluate_task(const Matrix& states, double dt) const {
   const Eigen::Index T = states.cols() - 1;
   const Eigen::Index window = static_cast<Eigen::Index>(std::ceil(parameters_.success_window / dt));
   if (T < window) return {false, "episode shorter than the success window"};
+  // The last step outside the upright band: the pole stays up from the step after it.
+  Eigen::Index last_outside = -1;
+  for (Eigen::Index t = 0; t <= T; ++t)
+    if (std::abs(angle_from_upright(states(2, t))) > parameters_.success_angle) last_outside = t;
+  char text[160];
+  if (last_outside < T - window) {
+    std::snprintf(text, sizeof text, "swung up: within %.2f rad of upright from t = %.2f s to the end (%.2f s)",
+                  parameters_.success_angle, (last_outside + 1) * dt, T * dt);
+    return {true, text};
+  }
   double worst = 0;
   for (Eigen::Index t = T - window; t <= T; ++t)
     worst = std::max(worst, std::abs(angle_from_upright(states(2, t))));
-  if (worst <= parameters_.success_angle)
-    return {true, "upright within " + std::to_string(parameters_.success_angle) +
-                      " rad over the final " + std::to_string(parameters_.success_window) + " s"};
-  return {false, "largest angle from upright over the final window " + std::to_string(worst) + " rad"};
+  std::snprintf(text, sizeof text, "not upright at the end: %.2f rad from upright within the final %.2f s",
+                worst, parameters_.success_window);
+  return {false, text};
 }
 
 std::vector<std::string> CartPole::state_names() const { return {"x", "x_dot", "theta", "theta_dot"}; }
