@@ -1,0 +1,13 @@
+# Outside-in cross-checks (label `crosscheck`): plain Python 3 (standard library only) that
+# drives the built program and re-derives its numbers from the paper, docs/errata.md and
+# ../shared/models.md -- independently of reference/src. See README.md in this folder.
+set(MPPI_JUMP_CROSSCHECKS
+  noise_streams   # cross-check 2: `sample` against our own Philox4x64-10 and transforms
+  update_trace    # cross-check 1: `update --trace`: rollouts, S, S~, weights, update
+  simulate        # cross-check 3: `simulate` with noise off and on
+)
+foreach(name ${MPPI_JUMP_CROSSCHECKS})
+  add_test(NAME crosscheck.${name}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_${name}.py $<TARGET_FILE:mppi-jump>)
+  set_tests_properties(crosscheck.${name} PROPERTIES LABELS crosscheck TIMEOUT 120)
+endforeach()
