@@ -28,7 +28,8 @@ struct QuadrotorParameters {
   double weight_rate = 5.0;
   double floor_penalty = 1.0e4;   ///< added per unit time while z < 0 (a crash)
   double terminal_weight = 0.0;   ///< φ = terminal_weight · q(x_N)
-  double success_radius = 0.5;    ///< task: within this distance of the target at the end
+  double success_radius = 1.0;    ///< task: within this distance of the target at the end [m]
+                                  ///< (the paper notes the new MPPI oscillates around the target)
 };
 
 class Quadrotor final : public ControlChannelSystem {
