@@ -138,6 +138,7 @@ void apply_json(Config& c, const nlohmann::json& json) {
     else if (key == "sigma_j") c.sigma_j = covariance_from_json(v, key);
     else if (key == "nu") c.nu = get<double>(v, key);
     else if (key == "jump_scaling") c.jump_scaling = get<std::string>(v, key);
+    else if (key == "importance_noise") c.importance_noise = get<std::string>(v, key);
     else if (key == "seed") c.seed = get<unsigned long long>(v, key);
     else if (key == "initial_state") c.initial_state = get<std::vector<double>>(v, key);
     else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
@@ -168,6 +169,12 @@ JumpScaling parse_jump_scaling(const std::string& text) {
   throw InvalidSetting("jump_scaling", "must be algorithm1 or sde (got '" + text + "')");
 }
 
+ImportanceNoise parse_importance_noise(const std::string& text) {
+  if (text == "combined") return ImportanceNoise::combined;
+  if (text == "brownian") return ImportanceNoise::brownian;
+  throw InvalidSetting("importance_noise", "must be combined (Algorithm 1) or brownian (Section III) (got '" + text + "')");
+}
+
 namespace {
 // SplitMix64: decorrelates the per-trial sampler seeds.
 std::uint64_t splitmix64(std::uint64_t z) {
@@ -192,6 +199,7 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.sampler.sigma_j = c.sigma_j.resolve("sigma_j", system.jump_dim());
   s.sampler.jump_rate = c.nu;
   s.sampler.jump_scaling = scaling;
+  s.sampler.importance_noise = parse_importance_noise(c.importance_noise);
   // Trial 0 uses the seed as given; trial t > 0 a SplitMix64-derived seed.
   s.sampler.seed = trial == 0 ? c.seed : splitmix64(c.seed + trial);
   s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};
@@ -225,7 +233,8 @@ nlohmann::json to_json(const Config& c) {
                       {"alpha", c.alpha},         {"alpha_decay", c.alpha_decay},
                       {"alpha_offset", c.alpha_offset}, {"sigma_d", cov(c.sigma_d)},
                       {"sigma_j", cov(c.sigma_j)}, {"nu", c.nu},
-                      {"jump_scaling", c.jump_scaling}, {"seed", c.seed}};
+                      {"jump_scaling", c.jump_scaling}, {"importance_noise", c.importance_noise},
+                      {"seed", c.seed}};
   if (!c.initial_state.empty()) j["initial_state"] = c.initial_state;
   return j;
 }

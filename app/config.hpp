@@ -30,6 +30,7 @@ struct Config {
   CovarianceSpec sigma_d, sigma_j;
   double nu = 0;
   std::string jump_scaling = "algorithm1";  // algorithm1 | sde
+  std::string importance_noise = "combined"; // combined | brownian
   unsigned long long seed = 1;
   std::vector<double> initial_state;  // empty: the system's default
 };
@@ -51,6 +52,7 @@ MpcSettings make_mpc_settings(const Config& config, const System& system, std::u
 Controller parse_controller(const std::string& text);
 UpdateLaw parse_law(const std::string& text);
 JumpScaling parse_jump_scaling(const std::string& text);
+ImportanceNoise parse_importance_noise(const std::string& text);
 
 nlohmann::json to_json(const Config& config);
 

@@ -61,6 +61,7 @@ void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
   add_model_flags(cmd, f);
   f.add(cmd, "controller", "new (jump-aware sampling) | old (Gaussian-only sampling)");
   f.add(cmd, "law", "is (information-theoretic, Eq. 36) | sg (stochastic gradient, Eq. 49)");
+  f.add(cmd, "importance-noise", "combined (jumps in q̃ and δu, Algorithm 1, default) | brownian (ε only, Section III)");
   f.add(cmd, "samples", "M, sampled trajectories per iteration (>= 1)");
   f.add(cmd, "horizon", "N, time steps in the horizon (>= 1)");
   f.add(cmd, "lambda", "λ, temperature (> 0)");
@@ -147,11 +148,13 @@ Config resolve_config(const SettingFlags& f) {
   if (auto* v = text("sigma_d")) c.sigma_d = {parse_number_list("sigma_d", *v), {}};
   if (auto* v = text("sigma_j")) c.sigma_j = {parse_number_list("sigma_j", *v), {}};
   if (auto* v = text("jump_scaling")) c.jump_scaling = *v;
+  if (auto* v = text("importance_noise")) c.importance_noise = *v;
   if (auto* v = text("seed")) c.seed = parse_seed(*v);
   if (auto* v = text("initial_state")) c.initial_state = parse_number_list("initial_state", *v);
   parse_controller(c.controller);
   parse_law(c.law);
   parse_jump_scaling(c.jump_scaling);
+  parse_importance_noise(c.importance_noise);
   return c;
 }
 

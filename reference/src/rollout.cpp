@@ -56,7 +56,10 @@ SampleRollout sample_rollout(const System& system, const Sampler& sampler, const
       metric = importance_metric(channels.control, sampler.sigma_d_inverse);
     }
     const Vector u = controls.col(i);
-    const Vector eta = combined_noise(channels, noise, s.dt, s.jump_scaling);
+    // Errata E13: Algorithm 1 puts the jump into the likelihood terms; Section III does not.
+    const Vector eta = s.importance_noise == ImportanceNoise::combined
+                           ? combined_noise(channels, noise, s.dt, s.jump_scaling)
+                           : noise.diffusion;
     const double q_x = system.state_cost(x);
     r.state_cost += q_x * s.dt;
     r.importance_cost += importance_sampled_step_cost(q_x, u, eta, metric, sampler.sigma_d_inverse,

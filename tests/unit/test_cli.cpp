@@ -88,6 +88,7 @@ TEST_F(Cli, RejectsBadNumbersNamingTheField) {
   expect_rejected("run --controller newest", "controller");
   expect_rejected("run --law gd", "law");
   expect_rejected("run --jump-scaling none", "jump_scaling");
+  expect_rejected("run --importance-noise gaussian", "importance_noise");
   expect_rejected("run --seed -1", "seed");
   expect_rejected("run --alpha 0", "alpha");
   expect_rejected("run --initial-state 1,2,3", "initial_state");

@@ -205,3 +205,28 @@ TEST(UpdateLaws, ReduceToEachOtherWhenImportanceTermsVanish) {
   const IterationResult sg_u = optimize_control_sequence(cp, sampler, UpdateLaw::stochastic_gradient, 1.0, x, u, 2);
   EXPECT_GT((is_u.controls - sg_u.controls).cwiseAbs().maxCoeff(), 1e-6);
 }
+
+TEST(SampleRollout, BrownianImportanceNoiseLeavesTheJumpsOutOfTheLikelihood) {
+  // Errata E13: same states (the dynamics still jump), but q̃ and δu use ε alone.
+  const CartPole cp;
+  SamplerSettings s = cartpole_sampler(4, 60);
+  const Sampler combined = make_sampler(cp, s);
+  s.importance_noise = ImportanceNoise::brownian;
+  const Sampler brownian = make_sampler(cp, s);
+  const ControlSequence U = Matrix::Constant(1, 60, 1.0);
+  int jumps = 0;
+  for (int m = 0; m < 4; ++m) {
+    const SampleRollout a = sample_rollout(cp, combined, Vector::Zero(4), U, 1, m);
+    const SampleRollout b = sample_rollout(cp, brownian, Vector::Zero(4), U, 1, m);
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.state_cost, b.state_cost);
+    for (int i = 0; i < 60; ++i) {
+      const StepNoise n = draw_step_noise(combined.noise, 1, m, i);
+      EXPECT_EQ(b.noise(0, i), n.diffusion[0]);
+      EXPECT_NEAR(b.perturbation(0, i), n.diffusion[0] / std::sqrt(0.02), 1e-12);
+      jumps += n.jump;
+    }
+    if (a.jumps != std::vector<char>(60, 0)) EXPECT_NE(a.importance_cost, b.importance_cost);
+  }
+  EXPECT_GT(jumps, 0);
+}

@@ -11,6 +11,13 @@
 
 namespace mppi_jump {
 
+/// Which noise the importance-sampling terms of q̃ (Eq. 35) and the averaged perturbation
+/// δu use when a step jumps (docs/errata.md E13).
+enum class ImportanceNoise {
+  combined,  ///< η = ε + jump (Algorithm 1's ε_i ← ε_i + ε_j; the paper's "new MPPI")
+  brownian,  ///< ε only (Section III: jumps carry no likelihood ratio; unbiased weights)
+};
+
 /// Settings of the sampler (Algorithm 1's "Given").
 struct SamplerSettings {
   int samples = 1000;             ///< M
@@ -23,14 +30,15 @@ struct SamplerSettings {
   Matrix sigma_j;                 ///< Σ_J, q x q
   JumpScaling jump_scaling = JumpScaling::algorithm1;
   bool sample_jumps = true;       ///< the "new" controller samples jumps; the "old" does not
+  ImportanceNoise importance_noise = ImportanceNoise::combined;
   std::uint64_t seed = 0;
 };
 
 /// One sampled trajectory X^m of Algorithm 1.
 struct SampleRollout {
   Matrix states;             ///< n x (N+1): x_0 ... x_N
-  Matrix noise;              ///< p x N: η_j, combined noise in noise coordinates
-  Matrix perturbation;       ///< m x N: δu_j = 𝒢⁻¹ℬ(x_j) η_j / √Δt
+  Matrix noise;              ///< p x N: the noise of q̃ and δu: η_j (combined) or ε_j (brownian)
+  Matrix perturbation;       ///< m x N: δu_j = 𝒢⁻¹ℬ(x_j) noise_j / √Δt
   std::vector<char> jumps;   ///< N: I_j
   Matrix marks;              ///< q x N: ε_J (zero where no jump)
   double state_cost = 0;       ///< S = φ(x_N) + Σ q(x_j) Δt (Eq. 5 discretised as Eq. 34)
