@@ -68,23 +68,28 @@ Config default_config(const std::string& system) {
   return c;
 }
 
+std::optional<double> parse_finite_number(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
+  if (used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 std::vector<double> parse_number_list(const std::string& field, const std::string& text) {
   std::vector<double> values;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (item.empty() || used != item.size())
-      throw InvalidSetting(field, "must be a number or a comma-separated list of numbers (got '" + text + "')");
-    if (!std::isfinite(v)) throw InvalidSetting(field, "must be finite (got '" + text + "')");
-    values.push_back(v);
+    const auto v = parse_finite_number(item);
+    if (!v)
+      throw InvalidSetting(field, "must be a finite number or a comma-separated list of them (got '" + text + "')");
+    values.push_back(*v);
   }
   if (values.empty()) throw InvalidSetting(field, "must not be empty");
   return values;

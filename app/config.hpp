@@ -41,6 +41,9 @@ Config default_config(const std::string& system);
 // Apply a JSON object; unknown keys and wrong types are errors naming the key.
 void apply_json(Config& config, const nlohmann::json& json);
 
+// The whole text (surrounding blanks allowed) as one finite number, or nothing.
+std::optional<double> parse_finite_number(const std::string& text);
+
 // Parse "0.5" or "1,2,3" (the --sigma-d / --sigma-j / --initial-state syntax).
 std::vector<double> parse_number_list(const std::string& field, const std::string& text);
 

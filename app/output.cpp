@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "config.hpp"
 #include "mppi_jump/validation.hpp"
 
 namespace mppi_jump::app {
@@ -58,17 +59,11 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
     std::stringstream ss(line);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || !std::isfinite(v))
+      const auto v = parse_finite_number(item);
+      if (!v)
         throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +
                                                   ": '" + item + "' is not a finite number");
-      row.push_back(v);
+      row.push_back(*v);
     }
     if (row.size() != names.size())
       throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +

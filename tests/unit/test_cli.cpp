@@ -131,6 +131,8 @@ TEST_F(Cli, RejectsBadControlFiles) {
   expect_rejected("simulate --controls " + path("two.csv") + " --output " + path(out), "columns", out);
   write("text.csv", "u0\n1\nabc\n");
   expect_rejected("simulate --controls " + path("text.csv") + " --output " + path(out), "abc", out);
+  write("suffix.csv", "u0\n1\n1.5x\n");
+  expect_rejected("simulate --controls " + path("suffix.csv") + " --output " + path(out), "1.5x", out);
   write("ragged.csv", "u0\n1\n2,3\n");
   expect_rejected("simulate --controls " + path("ragged.csv") + " --output " + path(out), "columns", out);
   write("ok.csv", "u0\n1\n2\n");
