@@ -1,0 +1,17 @@
+// {test, checks (trials), alpha per check}: the suite's false-failure budget, one line per
+// statistical test (allowed failures 0 everywhere). Sum of checks x alpha <= 1e-6.
+{"JumpNoise.NoJumps", 5, 5e-9},
+{"JumpNoise.RareJumps", 18, 5e-9},
+{"JumpNoise.OnePercent", 20, 5e-9},
+{"JumpNoise.TenPercent", 19, 5e-9},
+{"JumpNoise.NearLimit", 19, 5e-9},
+{"RolloutJumps.Algorithm1Scaling", 9, 5e-9},
+{"RolloutJumps.SdeScaling", 9, 5e-9},
+{"ZeroOneLaw.AgainstCompoundPoisson", 7, 5e-9},
+{"OneStepUpdate.SgWithoutJumps", 1, 5e-9},
+{"OneStepUpdate.SgWithJumps", 1, 5e-9},
+{"OneStepUpdate.IsWithoutJumps", 1, 5e-9},
+{"OneStepUpdate.IsWithJumps", 1, 5e-9},
+{"OneStepUpdate.IsWithJumpsSdeScaling", 1, 5e-9},
+{"SgIteration.RobbinsMonroConvergesAtTheTheoreticalRate", 4, 5e-9},
+{"IsIteration.FixedPointAndContractionRate", 2, 5e-9},

@@ -1,0 +1,103 @@
+#include "mppi_jump_test/closed_form.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mppi_jump::test {
+namespace {
+
+struct Branch {
+  double log_z;  // ln π_b + ln Z_b
+  Vector mean;
+  Matrix covariance;  // P_b⁻¹
+};
+
+double log_det_spd(const Matrix& m) {
+  const Eigen::LLT<Matrix> llt(m);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("closed form: matrix not positive definite");
+  double s = 0;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) s += 2.0 * std::log(llt.matrixL()(i, i));
+  return s;
+}
+
+// ∫ N(δ; 0, Σ_b) exp(f (−½δᵀAδ − gᵀδ − h)) dδ and the tilted Gaussian's moments.
+Branch integrate(double log_pi, const Matrix& sigma_b, const Matrix& A, const Vector& g, double h,
+                 double f) {
+  const Matrix precision = sigma_b.inverse() + f * A;
+  const Matrix cov = precision.inverse();
+  const Vector k = -f * g;
+  Branch b;
+  b.mean = cov * k;
+  b.covariance = cov;
+  b.log_z = log_pi - 0.5 * (log_det_spd(sigma_b) + log_det_spd(precision)) + 0.5 * k.dot(b.mean) - f * h;
+  return b;
+}
+
+}  // namespace
+
+ExpectedUpdate expected_one_step(const OneStepProblem& p, UpdateLaw law) {
+  const Eigen::Index n = p.G.rows();
+  const Matrix sd_inv = p.sigma_d.inverse();
+  const Matrix M = p.G * p.dt;
+  const Vector b = p.x0 + (p.A * p.x0 + p.G * p.u) * p.dt;
+  const Matrix W = p.Q_final / p.lambda;
+  Matrix A = M.transpose() * W * M;
+  Vector g = M.transpose() * W * b;
+  double h = 0.5 * b.dot(W * b);
+  if (law == UpdateLaw::importance_sampling) {
+    A += (1.0 - 1.0 / p.exploration) * p.dt * sd_inv;
+    g += p.dt * sd_inv * p.u;
+    h += 0.5 * p.dt * p.u.dot(sd_inv * p.u);
+  }
+  const double s = jump_scale(p.scaling, p.dt);
+  std::vector<std::pair<double, Matrix>> branches;
+  branches.emplace_back(std::log1p(-p.nu_dt), p.exploration * p.sigma_d / p.dt);
+  if (p.nu_dt > 0)
+    branches.emplace_back(std::log(p.nu_dt),
+                          (p.exploration * p.sigma_d + s * s / p.dt * p.sigma_j) / p.dt);
+
+  std::vector<Branch> first, second;
+  for (const auto& [log_pi, sigma] : branches) {
+    first.push_back(integrate(log_pi, sigma, A, g, h, 1.0));
+    second.push_back(integrate(log_pi, sigma, A, g, h, 2.0));
+  }
+  double shift = -1e300;
+  for (const auto& br : first) shift = std::max(shift, br.log_z);
+  double z1 = 0;
+  Vector mean = Vector::Zero(n);
+  for (const auto& br : first) {
+    const double w = std::exp(br.log_z - shift);
+    z1 += w;
+    mean += w * br.mean;
+  }
+  mean /= z1;
+  // E[ω²(δ − μ̄)(δ − μ̄)ᵀ] / E[ω]² with both in units of exp(2 shift).
+  Matrix v = Matrix::Zero(n, n);
+  double z2 = 0;
+  for (const auto& br : second) {
+    const double w = std::exp(br.log_z - 2.0 * shift);
+    const Vector d = br.mean - mean;
+    v += w * (br.covariance + d * d.transpose());
+    z2 += w;
+  }
+  ExpectedUpdate e;
+  e.mean_shift = mean;
+  e.asymptotic_covariance = v / (z1 * z1);
+  e.ess_fraction = z1 * z1 / z2;
+  return e;
+}
+
+Vector gaussian_posterior_control(const OneStepProblem& p) {
+  const Matrix sd_inv = p.sigma_d.inverse();
+  const Matrix M = p.G * p.dt;
+  const Matrix W = p.Q_final / p.lambda;
+  const Vector b0 = p.x0 + p.A * p.x0 * p.dt;
+  return -(p.dt * sd_inv + M.transpose() * W * M).ldlt().solve(M.transpose() * W * b0);
+}
+
+double clt_chi_square(const Vector& estimate, const ExpectedUpdate& expected, double samples) {
+  const Vector d = estimate - expected.mean_shift;
+  return samples * d.dot(expected.asymptotic_covariance.ldlt().solve(d));
+}
+
+}  // namespace mppi_jump::test
