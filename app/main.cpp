@@ -439,6 +439,11 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   const IterationResult r = reference::optimize_control_sequence(
       *system, sampler, settings.law, settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
   const auto& d = r.weights.diagnostics;
+  Vector costs(static_cast<Eigen::Index>(r.samples.size()));
+  for (std::size_t m = 0; m < r.samples.size(); ++m)
+    costs[static_cast<Eigen::Index>(m)] = settings.law == UpdateLaw::importance_sampling
+                                              ? r.samples[m].importance_cost
+                                              : r.samples[m].state_cost;
   if (!trace.empty())
     write_file_atomically(trace, [&](std::ostream& out) {
       json samples = json::array();
@@ -459,7 +464,10 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
                 {"controls_before", matrix_json(U.transpose())},
                 {"controls_after", matrix_json(r.controls.transpose())},
                 {"diagnostics", {{"nonfinite_costs", d.nonfinite_costs}, {"infinite_costs", d.infinite_costs},
-                                 {"min_cost", d.min_cost}, {"effective_sample_size", d.effective_sample_size}}},
+                                 {"min_cost", d.min_cost}, {"effective_sample_size", d.effective_sample_size},
+                                 // Eq. (5) from the weighted costs: the free energy itself when u = 0
+                                 // and c = 1 (then S̃ = S and the samples are drawn under P).
+                                 {"free_energy_estimate", reference::free_energy(costs, c.lambda)}}},
                 {"samples", samples}};
       out << j.dump() << '\n';
     });

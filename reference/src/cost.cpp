@@ -22,6 +22,14 @@ ImportanceMetric importance_metric(const Matrix& control_channels, const Matrix&
 // Eq. (14)
 Matrix control_cost_matrix(const Matrix& metric, double lambda) { return lambda * metric; }
 
+// Eq. (13), discretised
+double control_kl_divergence(const Matrix& controls, const std::vector<Matrix>& metrics, double dt) {
+  double kl = 0;
+  for (Eigen::Index j = 0; j < controls.cols(); ++j)
+    kl += 0.5 * controls.col(j).dot(metrics.at(static_cast<std::size_t>(j)) * controls.col(j)) * dt;
+  return kl;
+}
+
 // Eq. (35)
 double importance_sampled_step_cost(double state_cost, const Vector& u, const Vector& eta,
                                     const ImportanceMetric& metric, const Matrix& sigma_d_inverse,

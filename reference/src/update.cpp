@@ -44,6 +44,15 @@ Weights importance_weights(const Vector& costs, double lambda) {
   return result;
 }
 
+// Eq. (5), with the log-sum-exp shift of Eq. (37)
+double free_energy(const Vector& costs, double lambda) {
+  const Weights w = importance_weights(costs, lambda);  // validates and finds min S
+  double sum = 0;
+  for (double c : costs)
+    if (std::isfinite(c)) sum += std::exp(-(c - w.diagnostics.min_cost) / lambda);
+  return w.diagnostics.min_cost / lambda - std::log(sum / static_cast<double>(costs.size()));
+}
+
 // Eq. (37): Σ_m w_m δu^m
 ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
                                       const Vector& weights) {

@@ -101,3 +101,16 @@ TEST(ImportanceSampledCost, HandComputedEq35) {
   EXPECT_DOUBLE_EQ(importance_sampled_step_cost(7.0, Vector::Zero(1), eta, g, Matrix::Constant(1, 1, 2.0), {0.25, 1.0, 0.01}), 7.0);
   EXPECT_NEAR(control_perturbation(g, eta, 0.01)[0], -0.2 / 0.1, 1e-15);
 }
+
+TEST(ControlKlDivergence, HandComputedEq13AndTheControlCostOfEq15) {
+  const Matrix U = (Matrix(1, 3) << 1.0, -2.0, 0.5).finished();
+  const std::vector<Matrix> metric(3, Matrix::Constant(1, 1, 4.0));  // 𝒢 = Σ_D⁻¹ = 4
+  const double kl = control_kl_divergence(U, metric, 0.1);
+  EXPECT_NEAR(kl, 0.5 * 4.0 * (1.0 + 4.0 + 0.25) * 0.1, 1e-15);
+  // λ D_KL = Σ ½ uᵀ R u Δt with R = λ𝒢 (Eq. 14, 15).
+  const double lambda = 0.3;
+  const Matrix R = control_cost_matrix(metric[0], lambda);
+  double control_cost = 0;
+  for (int j = 0; j < 3; ++j) control_cost += 0.5 * R(0, 0) * U(0, j) * U(0, j) * 0.1;
+  EXPECT_NEAR(lambda * kl, control_cost, 1e-15);
+}

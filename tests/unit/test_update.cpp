@@ -89,3 +89,15 @@ TEST(StepSizeSchedule, ConstantAndRobbinsMonro) {
   EXPECT_DOUBLE_EQ(rm.at(10), 0.5);
   EXPECT_DOUBLE_EQ(rm.at(90), 0.1);
 }
+
+TEST(FreeEnergy, HandComputedEq5AndItsBound) {
+  // Costs 1 and 3 at λ = 2: F = −log(½(e^{−½} + e^{−3/2})).
+  EXPECT_NEAR(free_energy(costs({1, 3}), 2.0), -std::log(0.5 * (std::exp(-0.5) + std::exp(-1.5))), 1e-15);
+  // Shift-stable where the naive form underflows to log(0).
+  EXPECT_NEAR(free_energy(costs({1e6, 1e6}), 1.0), 1e6, 1e-9);
+  // Jensen (Eq. 9-11): λF ≤ the mean cost, equality for equal costs.
+  const Vector c = costs({0.5, 2.0, 7.0, 1.0});
+  EXPECT_LT(2.0 * free_energy(c, 2.0), c.mean());
+  EXPECT_NEAR(free_energy(costs({4, 4, 4}), 0.5), 8.0, 1e-14);
+  EXPECT_THROW(free_energy(costs({kNaN}), 1.0), NumericalError);
+}

@@ -3,6 +3,8 @@
 /// (Eq. 23, 24), the control cost matrix R (Eq. 14), and the importance-sampled running cost
 /// q̃ (Eq. 35). All matrices are in noise coordinates (docs/errata.md E1): with
 /// Σ = B Σ_D Bᵀ and K = B⁺G, 𝒢 = GᵀΣ⁺G = KᵀΣ_D⁻¹K, ℬ = GᵀΣ⁺B = KᵀΣ_D⁻¹, BᵀΣ⁺B = Σ_D⁻¹.
+#include <vector>
+
 #include "mppi_jump/system.hpp"
 
 namespace mppi_jump::reference {
@@ -20,6 +22,11 @@ ImportanceMetric importance_metric(const Matrix& control_channels, const Matrix&
 
 /// Eq. (14): R = λ 𝒢.
 Matrix control_cost_matrix(const Matrix& metric, double lambda);
+
+/// Eq. (13) discretised as Eq. (22), (27): D_KL(Q‖P) = ½ Σ_j u_jᵀ 𝒢 u_j Δt for a control
+/// sequence (m x N) with the metric 𝒢 of each step; with R = λ𝒢 (Eq. 14), λ D_KL is the
+/// control cost of Eq. (15).
+double control_kl_divergence(const Matrix& controls, const std::vector<Matrix>& metrics, double dt);
 
 /// Parameters of the importance-sampled cost.
 struct ImportanceParameters {

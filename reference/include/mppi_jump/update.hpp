@@ -45,6 +45,12 @@ namespace reference {
 /// NaN (and −∞) costs get weight 0 and are counted; throws NumericalError if no cost is finite.
 Weights importance_weights(const Vector& costs, double lambda);
 
+/// Eq. (5) estimated from M samples of S drawn under P: F = −log((1/M) Σ_m exp(−S_m/λ)),
+/// evaluated as min S/λ − log((1/M) Σ_m exp(−(S_m − min S)/λ)) so that it never overflows.
+/// λF is the lower bound of Eq. (11) and (16) on the cost. Non-finite costs are skipped
+/// (they are counted by importance_weights); throws NumericalError if none is finite.
+double free_energy(const Vector& costs, double lambda);
+
 /// The weighted mean Σ_m w_m δu^m, m x N: the bracket of Eq. (36) as estimated by Eq. (37),
 /// and the expectation ratio of Eq. (49).
 ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
