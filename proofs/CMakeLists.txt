@@ -19,6 +19,7 @@ set(PROOF_SYMBOLIC
   eq38_43_reformulation_mixture_E9
   eq44_49_gradient_update_E10
   e06_jump_scaling_algorithm1
+  e15_cross_term_spread
 )
 foreach(proof IN LISTS PROOF_SYMBOLIC)
   add_test(NAME proof.symbolic.${proof}
