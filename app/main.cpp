@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 #include "config.hpp"
@@ -208,12 +209,34 @@ void print_episode(const System& system, const Config& c, const EpisodeResult& e
               s["true_jumps"].get<int>(), e.nonfinite_samples, e.min_effective_sample_size);
 }
 
-int command_run(const SettingFlags& f, const std::string& trajectory, bool as_json, bool progress) {
+int command_run(const SettingFlags& f, const std::string& trajectory, bool as_json, bool progress,
+                const std::string& checkpoint_path, int checkpoint_every) {
+  if (checkpoint_every < 1)
+    throw InvalidSetting("checkpoint_every", "must be >= 1 (got " + std::to_string(checkpoint_every) + ")");
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
+  // Resume: the checkpoint holds the settings and the episode up to its next step.
+  std::optional<EpisodeCheckpoint> resume;
+  CheckpointCallback save;
+  if (!checkpoint_path.empty()) {
+    const json settings_json = to_json(c);
+    if (std::ifstream(checkpoint_path)) {
+      resume = checkpoint_from_json(read_json_file(checkpoint_path), settings_json, *system, c.steps, c.horizon);
+      if (show_progress(progress))
+        std::fprintf(stderr, "run %s: resuming from step %d of %s\n", c.controller.c_str(),
+                     resume->next_step, checkpoint_path.c_str());
+    }
+    save = [&, settings_json](const EpisodeCheckpoint& cp) {
+      if (cp.next_step % checkpoint_every == 0 || cp.next_step == c.steps)
+        write_file_atomically(checkpoint_path, [&](std::ostream& out) {
+          out << checkpoint_to_json(cp, settings_json).dump() << '\n';
+        });
+    };
+  }
   const EpisodeResult e = reference::run_episode(
-      *system, settings, progress_printer(show_progress(progress), "run " + c.controller));
+      *system, settings, progress_printer(show_progress(progress), "run " + c.controller),
+      resume ? &*resume : nullptr, save);
   if (!trajectory.empty())
     write_file_atomically(trajectory, [&](std::ostream& out) {
       write_episode_csv(out, *system, e, c.dt);
@@ -495,7 +518,8 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "help for every command");
 
   SettingFlags run_flags, compare_flags, simulate_flags, sample_flags, update_flags;
-  std::string trajectory, results, controls, noise = "on", output, trace;
+  std::string trajectory, results, controls, noise = "on", output, trace, checkpoint;
+  int checkpoint_every = 25;
   bool as_json = false, progress = false;
   int trials = 1;
   unsigned long long iteration = 0;
@@ -505,6 +529,8 @@ int main(int argc, char** argv) {
   run->add_option("--trajectory", trajectory, "write states, controls and the true noise per step (CSV)");
   run->add_flag("--json", as_json, "print the summary as JSON");
   run->add_flag("--progress", progress, "print progress to stderr (default when stderr is a terminal)");
+  run->add_option("--checkpoint", checkpoint, "JSON file: saved every --checkpoint-every steps, resumed from if present");
+  run->add_option("--checkpoint-every", checkpoint_every, "control steps between checkpoints (default 25)");
 
   auto* compare = app.add_subcommand("compare", "new (jump-aware) against old (Gaussian-only) on the same disturbances");
   add_controller_flags(compare, compare_flags);
@@ -543,7 +569,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) return command_run(run_flags, trajectory, as_json, progress);
+    if (*run) return command_run(run_flags, trajectory, as_json, progress, checkpoint, checkpoint_every);
     if (*compare) return command_compare(compare_flags, trials, results, as_json, progress);
     if (*simulate) return command_simulate(simulate_flags, controls, noise, output);
     if (*sample) return command_sample(sample_flags, iteration, output);

@@ -79,6 +79,79 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
 }
 
 namespace {
+
+nlohmann::json columns_json(const Matrix& m, Eigen::Index count) {
+  nlohmann::json out = nlohmann::json::array();
+  for (Eigen::Index j = 0; j < count; ++j)
+    out.push_back(std::vector<double>(m.col(j).data(), m.col(j).data() + m.rows()));
+  return out;
+}
+
+void columns_from_json(const nlohmann::json& j, Matrix& m, Eigen::Index count, const char* what) {
+  if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != count)
+    throw InvalidSetting("checkpoint", std::string("'") + what + "' has the wrong number of columns");
+  for (Eigen::Index c = 0; c < count; ++c) {
+    const auto v = j[static_cast<std::size_t>(c)].get<std::vector<double>>();
+    if (static_cast<Eigen::Index>(v.size()) != m.rows())
+      throw InvalidSetting("checkpoint", std::string("'") + what + "' has the wrong number of rows");
+    m.col(c) = Eigen::Map<const Vector>(v.data(), m.rows());
+  }
+}
+
+}  // namespace
+
+nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::json& settings) {
+  const EpisodeResult& e = c.so_far;
+  const Eigen::Index t = c.next_step;
+  return {{"settings", settings},
+          {"next_step", c.next_step},
+          {"controls", columns_json(c.controls, c.controls.cols())},
+          {"states", columns_json(e.states, t + 1)},
+          {"executed_controls", columns_json(e.controls, t)},
+          {"true_diffusion", columns_json(e.true_diffusion, t)},
+          {"true_marks", columns_json(e.true_marks, t)},
+          {"true_jumps", std::vector<int>(e.true_jumps.begin(), e.true_jumps.begin() + t)},
+          {"running_cost", e.running_cost},
+          {"nonfinite_samples", e.nonfinite_samples},
+          {"min_effective_sample_size", e.min_effective_sample_size}};
+}
+
+EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::json& settings,
+                                       const System& system, int steps, int horizon) {
+  if (!j.is_object() || !j.contains("settings") || j["settings"] != settings)
+    throw InvalidSetting("checkpoint", "was written with other settings; use another file or the same settings");
+  try {
+    EpisodeCheckpoint c;
+    c.next_step = j.at("next_step").get<int>();
+    if (c.next_step < 0 || c.next_step > steps)
+      throw InvalidSetting("checkpoint", "next_step is outside 0.." + std::to_string(steps));
+    const Eigen::Index t = c.next_step;
+    c.controls.resize(system.control_dim(), horizon);
+    columns_from_json(j.at("controls"), c.controls, horizon, "controls");
+    EpisodeResult& e = c.so_far;
+    e.states = Matrix::Zero(system.state_dim(), steps + 1);
+    e.controls = Matrix::Zero(system.control_dim(), steps);
+    e.true_diffusion = Matrix::Zero(system.diffusion_dim(), steps);
+    e.true_marks = Matrix::Zero(system.jump_dim(), steps);
+    e.true_jumps.assign(steps, 0);
+    columns_from_json(j.at("states"), e.states, t + 1, "states");
+    columns_from_json(j.at("executed_controls"), e.controls, t, "executed_controls");
+    columns_from_json(j.at("true_diffusion"), e.true_diffusion, t, "true_diffusion");
+    columns_from_json(j.at("true_marks"), e.true_marks, t, "true_marks");
+    const auto jumps = j.at("true_jumps").get<std::vector<int>>();
+    if (static_cast<Eigen::Index>(jumps.size()) != t)
+      throw InvalidSetting("checkpoint", "'true_jumps' has the wrong length");
+    for (Eigen::Index i = 0; i < t; ++i) e.true_jumps[i] = static_cast<char>(jumps[i] != 0);
+    e.running_cost = j.at("running_cost").get<double>();
+    e.nonfinite_samples = j.at("nonfinite_samples").get<long long>();
+    e.min_effective_sample_size = j.at("min_effective_sample_size").get<double>();
+    return c;
+  } catch (const nlohmann::json::exception& error) {
+    throw InvalidSetting("checkpoint", std::string("is malformed: ") + error.what());
+  }
+}
+
+namespace {
 std::string number(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", v);

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mppi_jump/mpc.hpp"
 
 namespace mppi_jump::app {
@@ -14,6 +16,13 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 
 // Reads a CSV of numbers with a header line; every row must have the same number of columns.
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header = nullptr);
+
+// A checkpoint of `run --checkpoint`: the settings it belongs to and the episode so far
+// (only the filled columns; doubles round-trip exactly through JSON).
+nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& checkpoint, const nlohmann::json& settings);
+// The checkpoint for `settings`; throws InvalidSetting naming "checkpoint" if it does not fit.
+EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& json, const nlohmann::json& settings,
+                                       const System& system, int steps, int horizon);
 
 // t, states, controls, true noise per step (the trajectory of `run`).
 void write_episode_csv(std::ostream& out, const System& system, const EpisodeResult& episode,

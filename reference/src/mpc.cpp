@@ -91,7 +91,8 @@ void validate(const System& system, const MpcSettings& s) {
 
 // Algorithm 1: "while task not completed"
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
-                          const ProgressCallback& progress) {
+                          const ProgressCallback& progress, const EpisodeCheckpoint* resume,
+                          const CheckpointCallback& checkpoint) {
   validate(system, settings);
   SamplerSettings sampler_settings = settings.sampler;
   sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;
@@ -119,7 +120,19 @@ EpisodeResult run_episode(const System& system, const MpcSettings& settings,
       sampler_settings.lambda);
 
   int executed = 0;
-  for (int t = 0; t < T; ++t) {
+  if (resume) {
+    const EpisodeResult& r = resume->so_far;
+    if (resume->next_step < 0 || resume->next_step > T || r.states.rows() != n ||
+        r.states.cols() != T + 1 || r.controls.cols() != T || r.true_diffusion.cols() != T ||
+        r.true_marks.cols() != T || static_cast<int>(r.true_jumps.size()) != T ||
+        resume->controls.rows() != m || resume->controls.cols() != sampler_settings.horizon)
+      throw InvalidSetting("checkpoint", "does not fit these settings (steps, horizon or system)");
+    e = r;
+    U = resume->controls;
+    executed = resume->next_step;
+    x = e.states.col(executed);
+  }
+  for (int t = executed; t < T; ++t) {
     for (int it = 0; it < settings.iterations_per_step; ++it) {
       const std::uint64_t k = static_cast<std::uint64_t>(t) * settings.iterations_per_step + it;
       try {
@@ -154,6 +167,7 @@ EpisodeResult run_episode(const System& system, const MpcSettings& settings,
     }
     U = shift_control_sequence(U, system.control_init());
     if (progress) progress(t + 1, T, x);
+    if (checkpoint) checkpoint(EpisodeCheckpoint{t + 1, U, e});
   }
   e.states.conservativeResize(n, executed + 1);
   e.controls.conservativeResize(m, executed);

@@ -176,3 +176,29 @@ TEST_F(Cli, CompareResumesFromItsResultsFile) {
   EXPECT_EQ(first.output, again.output);
   expect_rejected("compare --samples 5 --horizon 5 --steps 3 --trials 2 --results " + results, "results");
 }
+
+TEST_F(Cli, RunResumesFromItsCheckpointBitIdentically) {
+  const std::string settings = "run --samples 100 --horizon 20 --steps 300 --json";
+  const Result whole = run(settings);
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  // Start, wait for the first checkpoint, and kill the run mid-episode.
+  const std::string ck = path("ck.json");
+  const std::string script = "sh -c '" + std::string(MPPI_JUMP_BINARY) + " " + settings +
+                             " --checkpoint " + ck + " --checkpoint-every 1 > /dev/null 2>&1 & pid=$!; "
+                             "while [ ! -f " + ck + " ]; do sleep 0.005; done; kill -9 $pid; wait $pid'";
+  (void)std::system(script.c_str());
+  std::ifstream in(ck);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\"next_step\":");
+  ASSERT_NE(at, std::string::npos) << text.substr(0, 200);
+  const int next_step = std::stoi(text.substr(at + 12));
+  EXPECT_LT(next_step, 300) << "the run finished before it could be interrupted";
+  const Result resumed = run(settings + " --checkpoint " + ck);
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(resumed.output, whole.output);
+  // A checkpoint of other settings is refused, naming it.
+  expect_rejected("run --samples 101 --horizon 20 --steps 300 --checkpoint " + ck, "checkpoint");
+  write("bad_ck.json", "{\"settings\": 3}");
+  expect_rejected(settings + " --checkpoint " + path("bad_ck.json"), "checkpoint");
+  expect_rejected(settings + " --checkpoint-every 0", "checkpoint_every");
+}

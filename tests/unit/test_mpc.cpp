@@ -230,3 +230,25 @@ TEST(SampleRollout, BrownianImportanceNoiseLeavesTheJumpsOutOfTheLikelihood) {
   }
   EXPECT_GT(jumps, 0);
 }
+
+TEST(RunEpisode, ResumedFromACheckpointIsBitIdentical) {
+  const CartPole cp;
+  const MpcSettings s = cartpole_mpc(12);
+  std::vector<EpisodeCheckpoint> checkpoints;
+  const EpisodeResult whole = run_episode(cp, s, {}, nullptr,
+                                          [&](const EpisodeCheckpoint& c) { checkpoints.push_back(c); });
+  ASSERT_EQ(checkpoints.size(), 12u);
+  EXPECT_EQ(checkpoints[4].next_step, 5);
+  for (int from : {0, 5, 11, 12}) {
+    const EpisodeCheckpoint start = from == 0 ? EpisodeCheckpoint{} : checkpoints[from - 1];
+    const EpisodeResult resumed = run_episode(cp, s, {}, from == 0 ? nullptr : &start);
+    EXPECT_EQ(resumed.states, whole.states) << from;
+    EXPECT_EQ(resumed.controls, whole.controls) << from;
+    EXPECT_EQ(resumed.true_diffusion, whole.true_diffusion) << from;
+    EXPECT_EQ(resumed.running_cost, whole.running_cost) << from;
+    EXPECT_EQ(resumed.min_effective_sample_size, whole.min_effective_sample_size) << from;
+  }
+  EpisodeCheckpoint wrong = checkpoints[3];
+  wrong.controls = Matrix::Zero(1, 7);  // another horizon
+  EXPECT_THROW(run_episode(cp, s, {}, &wrong), InvalidSetting);
+}

@@ -65,6 +65,19 @@ struct EpisodeResult {
 /// Called after every control step with (step, steps, current state).
 using ProgressCallback = std::function<void(int, int, const Vector&)>;
 
+/// Everything a run needs to go on from control step `next_step` as if never interrupted:
+/// the warm-start sequence and the episode so far (arrays sized for the whole episode,
+/// filled up to next_step). The noise is keyed by the step, so a resumed episode is
+/// bit-identical to an uninterrupted one.
+struct EpisodeCheckpoint {
+  int next_step = 0;
+  ControlSequence controls;  ///< U after the shift of step next_step − 1
+  EpisodeResult so_far;
+};
+
+/// Called after every control step with the checkpoint to resume from.
+using CheckpointCallback = std::function<void(const EpisodeCheckpoint&)>;
+
 namespace reference {
 
 /// Algorithm 1's warm start: u_i ← u_{i+1} for i < N − 1, u_{N−1} ← u_init.
@@ -85,9 +98,11 @@ NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& set
 /// Checks every setting against the system; throws InvalidSetting naming the field.
 void validate(const System& system, const MpcSettings& settings);
 
-/// Algorithm 1, start to end.
+/// Algorithm 1, start to end; or from `resume` (a checkpoint of the same settings) to the end.
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
-                          const ProgressCallback& progress = {});
+                          const ProgressCallback& progress = {},
+                          const EpisodeCheckpoint* resume = nullptr,
+                          const CheckpointCallback& checkpoint = {});
 
 }  // namespace reference
 }  // namespace mppi_jump
