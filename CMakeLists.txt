@@ -15,6 +15,7 @@ find_package(CLI11 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_subdirectory(reference)
+add_subdirectory(optimized)
 add_subdirectory(app)
 option(MPPI_JUMP_BENCHMARKS "Build the benchmarks in bench/" ON)
 if(MPPI_JUMP_BENCHMARKS)

@@ -17,6 +17,7 @@
 #include "config.hpp"
 #include "mppi_jump/dynamics.hpp"
 #include "mppi_jump/noise.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 #include "output.hpp"
 
@@ -46,6 +47,10 @@ struct SettingFlags {
   }
 };
 
+// reference/ or optimized/: the same numbers bit for bit (tests/crosscheck), so the choice is
+// not part of the settings that results and checkpoints are keyed by.
+std::string implementation = "optimized";
+
 void add_model_flags(CLI::App* cmd, SettingFlags& f) {
   cmd->add_option("--config", f.config_file, "JSON file of settings (flags win over it)");
   f.add(cmd, "system", "cartpole | quadrotor (default cartpole)");
@@ -72,6 +77,8 @@ void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
   f.add(cmd, "alpha-offset", "k₀ in the step-size schedule (> 0)");
   f.add(cmd, "steps", "episode length in control steps (>= 1)");
   f.add(cmd, "iterations", "optimisation iterations per control step (>= 1)");
+  cmd->add_option("--implementation", implementation,
+                  "optimized (parallel rollouts, default) | reference (serial); bit-identical results");
 }
 
 double parse_double(const std::string& field, const std::string& text) {
@@ -159,6 +166,19 @@ Config resolve_config(const SettingFlags& f) {
   return c;
 }
 
+void check_implementation() {
+  if (implementation != "reference" && implementation != "optimized")
+    throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
+}
+
+EpisodeResult run_episode(const System& system, const MpcSettings& settings, const ProgressCallback& progress,
+                          const EpisodeCheckpoint* resume = nullptr, const CheckpointCallback& checkpoint = {}) {
+  check_implementation();
+  return implementation == "reference"
+             ? reference::run_episode(system, settings, progress, resume, checkpoint)
+             : optimized::run_episode(system, settings, progress, resume, checkpoint);
+}
+
 bool show_progress(bool flag) { return flag || ::isatty(STDERR_FILENO); }
 
 ProgressCallback progress_printer(bool enabled, const std::string& label) {
@@ -234,7 +254,7 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
         });
     };
   }
-  const EpisodeResult e = reference::run_episode(
+  const EpisodeResult e = run_episode(
       *system, settings, progress_printer(show_progress(progress), "run " + c.controller),
       resume ? &*resume : nullptr, save);
   if (!trajectory.empty())
@@ -299,7 +319,7 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
       Config c = base;
       c.controller = controller;
       const MpcSettings settings = make_mpc_settings(c, *system, trial);
-      const EpisodeResult e = reference::run_episode(
+      const EpisodeResult e = run_episode(
           *system, settings,
           progress_printer(show, "trial " + std::to_string(trial + 1) + "/" + std::to_string(trials) + " " + controller));
       aborted_any |= e.aborted;
@@ -459,7 +479,9 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   SamplerSettings s = settings.sampler;
   s.sample_jumps = settings.controller == Controller::jump_aware;
   const reference::Sampler sampler = reference::make_sampler(*system, s);
-  const IterationResult r = reference::optimize_control_sequence(
+  check_implementation();
+  const IterationResult r = (implementation == "reference" ? reference::optimize_control_sequence
+                                                             : optimized::optimize_control_sequence)(
       *system, sampler, settings.law, settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
   const auto& d = r.weights.diagnostics;
   Vector costs(static_cast<Eigen::Index>(r.samples.size()));

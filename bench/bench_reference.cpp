@@ -3,6 +3,7 @@
 
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/mpc.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
 
 using namespace mppi_jump;
@@ -10,7 +11,7 @@ using namespace mppi_jump::reference;
 
 namespace {
 
-template <class S>
+template <class S, bool Optimized = false>
 void optimize_iteration(benchmark::State& state, SamplerSettings s) {
   const S system;
   s.samples = static_cast<int>(state.range(0));
@@ -19,7 +20,8 @@ void optimize_iteration(benchmark::State& state, SamplerSettings s) {
   const ControlSequence U = system.control_init().replicate(1, s.horizon);
   std::uint64_t k = 0;
   for (auto _ : state) {
-    IterationResult r = optimize_control_sequence(system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k++);
+    IterationResult r = (Optimized ? optimized::optimize_control_sequence : reference::optimize_control_sequence)(
+        system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k++);
     benchmark::DoNotOptimize(r.controls.data());
   }
   const double sample_steps = static_cast<double>(s.samples) * s.horizon;
@@ -53,8 +55,13 @@ SamplerSettings quadrotor() {
 
 void BM_CartPoleIteration(benchmark::State& state) { optimize_iteration<CartPole>(state, cartpole()); }
 void BM_QuadrotorIteration(benchmark::State& state) { optimize_iteration<Quadrotor>(state, quadrotor()); }
+void BM_CartPoleIterationOptimized(benchmark::State& state) { optimize_iteration<CartPole, true>(state, cartpole()); }
+void BM_QuadrotorIterationOptimized(benchmark::State& state) { optimize_iteration<Quadrotor, true>(state, quadrotor()); }
 
 }  // namespace
 
 BENCHMARK(BM_CartPoleIteration)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QuadrotorIteration)->Arg(300)->Unit(benchmark::kMillisecond);
+// Wall-clock time for the parallel versions (CPU time would add up the threads).
+BENCHMARK(BM_CartPoleIterationOptimized)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_QuadrotorIterationOptimized)->Arg(300)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -25,12 +25,12 @@ ControlSequence clamp_controls(const ControlSequence& controls, const Vector& lo
   return clamped;
 }
 
-// Algorithm 1: the sampling loop and the update loop, once
-IterationResult optimize_control_sequence(const System& system, const Sampler& sampler,
-                                          UpdateLaw law, double step_size, const Vector& x,
-                                          const ControlSequence& controls, std::uint64_t k) {
+// Algorithm 1: the update loop
+IterationResult update_from_rollouts(const System& system, const Sampler& sampler, UpdateLaw law,
+                                     double step_size, const ControlSequence& controls,
+                                     std::vector<SampleRollout> samples) {
   IterationResult result;
-  result.samples = sample_rollouts(system, sampler, x, controls, k);
+  result.samples = std::move(samples);
   const std::size_t M = result.samples.size();
   Vector costs(static_cast<Eigen::Index>(M));
   std::vector<ControlSequence> perturbations;
@@ -49,6 +49,14 @@ IterationResult optimize_control_sequence(const System& system, const Sampler& s
           : stochastic_gradient_update(controls, perturbations, result.weights.weights, step_size);
   result.controls = clamp_controls(updated, system.control_lower(), system.control_upper());
   return result;
+}
+
+// Algorithm 1: the sampling loop and the update loop, once
+IterationResult optimize_control_sequence(const System& system, const Sampler& sampler,
+                                          UpdateLaw law, double step_size, const Vector& x,
+                                          const ControlSequence& controls, std::uint64_t k) {
+  return update_from_rollouts(system, sampler, law, step_size, controls,
+                              sample_rollouts(system, sampler, x, controls, k));
 }
 
 NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& s, double dt) {
@@ -89,10 +97,16 @@ void validate(const System& system, const MpcSettings& s) {
   }
 }
 
-// Algorithm 1: "while task not completed"
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
                           const ProgressCallback& progress, const EpisodeCheckpoint* resume,
                           const CheckpointCallback& checkpoint) {
+  return run_episode_with(optimize_control_sequence, system, settings, progress, resume, checkpoint);
+}
+
+// Algorithm 1: "while task not completed"
+EpisodeResult run_episode_with(const IterationFunction& iterate, const System& system,
+                               const MpcSettings& settings, const ProgressCallback& progress,
+                               const EpisodeCheckpoint* resume, const CheckpointCallback& checkpoint) {
   validate(system, settings);
   SamplerSettings sampler_settings = settings.sampler;
   sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;
@@ -136,8 +150,8 @@ EpisodeResult run_episode(const System& system, const MpcSettings& settings,
     for (int it = 0; it < settings.iterations_per_step; ++it) {
       const std::uint64_t k = static_cast<std::uint64_t>(t) * settings.iterations_per_step + it;
       try {
-        IterationResult r = optimize_control_sequence(
-            system, sampler, settings.law, settings.step_size.at(static_cast<long long>(k)), x, U, k);
+        IterationResult r =
+            iterate(system, sampler, settings.law, settings.step_size.at(static_cast<long long>(k)), x, U, k);
         U = std::move(r.controls);
         e.nonfinite_samples += r.weights.diagnostics.nonfinite_costs;
         e.min_effective_sample_size =

@@ -11,3 +11,9 @@ foreach(name ${MPPI_JUMP_CROSSCHECKS})
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_${name}.py $<TARGET_FILE:mppi-jump>)
   set_tests_properties(crosscheck.${name} PROPERTIES LABELS crosscheck TIMEOUT 120)
 endforeach()
+
+# reference/ against optimized/: bit-identical for every thread count.
+include(GoogleTest)
+add_executable(crosscheck_reference_vs_optimized test_reference_vs_optimized.cpp)
+target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::optimized GTest::gtest_main)
+gtest_discover_tests(crosscheck_reference_vs_optimized PROPERTIES LABELS crosscheck)

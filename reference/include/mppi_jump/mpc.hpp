@@ -87,6 +87,12 @@ ControlSequence shift_control_sequence(const ControlSequence& controls, const Ve
 ControlSequence clamp_controls(const ControlSequence& controls, const Vector& lower,
                                const Vector& upper);
 
+/// Algorithm 1's update half, "for i = 0 to N − 1: u_i ← ...", from sampled rollouts: the
+/// weights of the law's cost (S̃ for Eq. 36, S for Eq. 49), the update, and the limits.
+IterationResult update_from_rollouts(const System& system, const Sampler& sampler, UpdateLaw law,
+                                     double step_size, const ControlSequence& controls,
+                                     std::vector<SampleRollout> samples);
+
 /// One pass of Algorithm 1's sampling and update from state x at global iteration k.
 IterationResult optimize_control_sequence(const System& system, const Sampler& sampler,
                                           UpdateLaw law, double step_size, const Vector& x,
@@ -97,6 +103,16 @@ NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& set
 
 /// Checks every setting against the system; throws InvalidSetting naming the field.
 void validate(const System& system, const MpcSettings& settings);
+
+/// One optimisation iteration, as optimize_control_sequence: the reference's or optimized/'s.
+using IterationFunction =
+    std::function<IterationResult(const System&, const Sampler&, UpdateLaw, double, const Vector&,
+                                  const ControlSequence&, std::uint64_t)>;
+
+/// The receding-horizon loop of Algorithm 1 around a given implementation of one iteration.
+EpisodeResult run_episode_with(const IterationFunction& iterate, const System& system,
+                               const MpcSettings& settings, const ProgressCallback& progress,
+                               const EpisodeCheckpoint* resume, const CheckpointCallback& checkpoint);
 
 /// Algorithm 1, start to end; or from `resume` (a checkpoint of the same settings) to the end.
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
