@@ -10,6 +10,7 @@ add_executable(statistical_tests
   test_rollout_jumps.cpp
   test_zero_one_law.cpp
   test_convergence.cpp
+  test_importance_estimator.cpp
 )
 target_link_libraries(statistical_tests PRIVATE mppi_jump::test_support mppi_jump::reference GTest::gtest_main)
 target_compile_options(statistical_tests PRIVATE -Wall -Wextra)

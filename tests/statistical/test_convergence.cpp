@@ -53,6 +53,7 @@ reference::Sampler sampler_of(const LinearSystem& system, const OneStepProblem& 
   s.jump_rate = p.nu_dt / p.dt;
   s.jump_scaling = p.scaling;
   s.sample_jumps = sample_jumps;
+  s.importance_noise = p.importance_noise;
   s.seed = seed;
   return reference::make_sampler(system, s);
 }
@@ -89,6 +90,7 @@ struct OneStepCase {
   double nu_dt, exploration;
   Vector u;
   JumpScaling scaling;
+  ImportanceNoise importance_noise = ImportanceNoise::combined;
 };
 
 constexpr int kOneStepSamples = 40000;
@@ -101,7 +103,14 @@ OneStepCase one_step_case(int i) {
     case 1: return {"SgWithJumps", UpdateLaw::stochastic_gradient, 0.2, 1.0, u1, JumpScaling::algorithm1};
     case 2: return {"IsWithoutJumps", UpdateLaw::importance_sampling, 0.0, 2.0, u1, JumpScaling::algorithm1};
     case 3: return {"IsWithJumps", UpdateLaw::importance_sampling, 0.2, 2.0, u1, JumpScaling::algorithm1};
-    default: return {"IsWithJumpsSdeScaling", UpdateLaw::importance_sampling, 0.05, 1.5, u0, JumpScaling::sde};
+    case 4: return {"IsWithJumpsSdeScaling", UpdateLaw::importance_sampling, 0.05, 1.5, u0, JumpScaling::sde};
+    // errata E13's alternative: q̃ and δu on ε alone (the rollouts still jump)
+    case 5: return {"IsBrownianWithJumps", UpdateLaw::importance_sampling, 0.2, 2.0, u1, JumpScaling::algorithm1,
+                    ImportanceNoise::brownian};
+    case 6: return {"IsBrownianWithJumpsSdeScaling", UpdateLaw::importance_sampling, 0.05, 1.5, u1, JumpScaling::sde,
+                    ImportanceNoise::brownian};
+    default: return {"SgBrownianWithJumps", UpdateLaw::stochastic_gradient, 0.2, 1.0, u1, JumpScaling::algorithm1,
+                     ImportanceNoise::brownian};
   }
 }
 
@@ -111,6 +120,7 @@ OneStepProblem problem_of(const OneStepCase& c) {
   p.exploration = c.exploration;
   p.u = c.u;
   p.scaling = c.scaling;
+  p.importance_noise = c.importance_noise;
   return p;
 }
 
@@ -140,6 +150,37 @@ TEST(OneStepUpdate, SgWithJumps) { run_one_step(1, 5002); }
 TEST(OneStepUpdate, IsWithoutJumps) { run_one_step(2, 5003); }
 TEST(OneStepUpdate, IsWithJumps) { run_one_step(3, 5004); }
 TEST(OneStepUpdate, IsWithJumpsSdeScaling) { run_one_step(4, 5005); }
+TEST(OneStepUpdate, IsBrownianWithJumps) { run_one_step(5, 5006); }
+TEST(OneStepUpdate, IsBrownianWithJumpsSdeScaling) { run_one_step(6, 5007); }
+TEST(OneStepUpdate, SgBrownianWithJumps) { run_one_step(7, 5008); }
+
+TEST(OneStepUpdate, BrownianClosedFormReducesToTheCombinedOneWhenTheJumpsVanish) {
+  // Deterministic checks of the pair integral (closed_form.hpp): without jumps, or with
+  // vanishing marks, the brownian and combined closed forms agree; with jumps they differ.
+  for (int i : {5, 6, 7}) {
+    OneStepProblem p = problem_of(one_step_case(i));
+    const UpdateLaw law = one_step_case(i).law;
+    OneStepProblem c = p;
+    c.importance_noise = ImportanceNoise::combined;
+    const ExpectedUpdate b = expected_one_step(p, law), e = expected_one_step(c, law);
+    EXPECT_GT((b.mean_shift - e.mean_shift).norm(), 1e-2) << one_step_case(i).name;
+    for (double nu : {0.0, 0.2}) {
+      p.nu_dt = c.nu_dt = nu;
+      p.sigma_j = c.sigma_j = (nu == 0.0 ? 1.0 : 1e-8) * sigma_j_of_dim(2);
+      const ExpectedUpdate b0 = expected_one_step(p, law), e0 = expected_one_step(c, law);
+      EXPECT_LT((b0.mean_shift - e0.mean_shift).norm(), 1e-5 * (1 + e0.mean_shift.norm())) << nu;
+      EXPECT_LT((b0.asymptotic_covariance - e0.asymptotic_covariance).norm(),
+                1e-5 * (1 + e0.asymptotic_covariance.norm())) << nu;
+    }
+  }
+  // SG with brownian noise: the weights see δ_ε + j but only δ_ε is averaged, so at μ* (where
+  // the combined SG shift vanishes by symmetry) the brownian shift vanishes too.
+  OneStepProblem p = base_problem();
+  p.nu_dt = 0.2;
+  p.importance_noise = ImportanceNoise::brownian;
+  p.u = -(p.G * p.dt).inverse() * (p.x0 + p.A * p.x0 * p.dt);
+  EXPECT_LT(expected_one_step(p, UpdateLaw::stochastic_gradient).mean_shift.norm(), 1e-9);
+}
 
 TEST(OneStepUpdate, ClosedFormIsTheGaussianPosteriorWhateverUAndC) {
   // The derivation behind the IS closed form (deterministic): without jumps, u + μ̄ is the
@@ -199,6 +240,29 @@ TEST(OneStepUpdatePlanted, SamplerThatDropsTheJumps) {
                    const IterationResult r = one_iteration(p, c.law, kOneStepSamples, seed, 0, false);
                    checks.check("update matches closed form",
                                 clt_result(r.controls.col(0) - p.u, expected_one_step(p, c.law), kOneStepSamples));
+                 });
+}
+
+TEST(OneStepUpdatePlanted, CombinedNoiseAgainstTheBrownianClosedForm) {
+  // The reference's default (combined η in q̃ and δu, Algorithm 1) run where the brownian
+  // closed form applies (case IsBrownianWithJumps): the two modes' expected updates differ.
+  run_power_test("OneStepUpdatePlanted.CombinedNoiseAgainstTheBrownianClosedForm", kCheckAlpha, 5104,
+                 {"update matches closed form"}, [](std::uint64_t seed, Checks& checks) {
+                   const OneStepCase c = one_step_case(5);
+                   const OneStepProblem p = problem_of(c);
+                   OneStepProblem planted = p;
+                   planted.importance_noise = ImportanceNoise::combined;
+                   const IterationResult r = one_iteration(planted, c.law, kOneStepSamples, seed);
+                   const ExpectedUpdate e = expected_one_step(p, c.law), alt = expected_one_step(planted, c.law);
+                   TestResult t = clt_result(r.controls.col(0) - p.u, e, kOneStepSamples);
+                   // design: the statistic's non-centrality M (μ_c − μ_b)ᵀ V_b⁻¹ (μ_c − μ_b)
+                   ExpectedUpdate shifted = e;
+                   shifted.mean_shift = alt.mean_shift;
+                   std::ostringstream s;
+                   s << "; design non-centrality " << clt_chi_square(e.mean_shift, shifted, kOneStepSamples)
+                     << " (combined closed form " << alt.mean_shift.transpose() << ")";
+                   t.detail += s.str();
+                   checks.check("update matches closed form", t);
                  });
 }
 

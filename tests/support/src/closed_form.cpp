@@ -50,16 +50,42 @@ ExpectedUpdate expected_one_step(const OneStepProblem& p, UpdateLaw law) {
     h += 0.5 * p.dt * p.u.dot(sd_inv * p.u);
   }
   const double s = jump_scale(p.scaling, p.dt);
-  std::vector<std::pair<double, Matrix>> branches;
-  branches.emplace_back(std::log1p(-p.nu_dt), p.exploration * p.sigma_d / p.dt);
-  if (p.nu_dt > 0)
-    branches.emplace_back(std::log(p.nu_dt),
-                          (p.exploration * p.sigma_d + s * s / p.dt * p.sigma_j) / p.dt);
+  const Matrix sigma0 = p.exploration * p.sigma_d / p.dt;  // δ_ε
+  const Matrix sigma_jump = s * s / (p.dt * p.dt) * p.sigma_j;  // j = s ε_J / Δt
+  struct Prior {
+    double log_pi;
+    Matrix sigma, A;
+    Vector g;
+  };
+  std::vector<Prior> branches;
+  branches.push_back({std::log1p(-p.nu_dt), sigma0, A, g});
+  if (p.nu_dt > 0) {
+    if (p.importance_noise == ImportanceNoise::combined) {
+      // δ = δ_ε + j: the weight and the average both see the sum only.
+      branches.push_back({std::log(p.nu_dt), sigma0 + sigma_jump, A, g});
+    } else {
+      // z = (δ_ε, j): the state sees δ_ε + j, the importance terms and the average δ_ε only.
+      const Matrix MWM = M.transpose() * W * M;
+      const Vector MWb = M.transpose() * W * b;
+      Matrix sigma_z = Matrix::Zero(2 * n, 2 * n), A_z(2 * n, 2 * n);
+      sigma_z.topLeftCorner(n, n) = sigma0;
+      sigma_z.bottomRightCorner(n, n) = sigma_jump;
+      A_z << A, MWM, MWM, MWM;
+      Vector g_z(2 * n);
+      g_z << g, MWb;
+      branches.push_back({std::log(p.nu_dt), sigma_z, A_z, g_z});
+    }
+  }
 
   std::vector<Branch> first, second;
-  for (const auto& [log_pi, sigma] : branches) {
-    first.push_back(integrate(log_pi, sigma, A, g, h, 1.0));
-    second.push_back(integrate(log_pi, sigma, A, g, h, 2.0));
+  for (const auto& br : branches) {
+    for (int f = 1; f <= 2; ++f) {
+      Branch r = integrate(br.log_pi, br.sigma, br.A, br.g, h, static_cast<double>(f));
+      // the tilted law of δ_ε is the marginal of the first n coordinates
+      r.mean = Vector(r.mean.head(n));
+      r.covariance = Matrix(r.covariance.topLeftCorner(n, n));
+      (f == 1 ? first : second).push_back(r);
+    }
   }
   double shift = -1e300;
   for (const auto& br : first) shift = std::max(shift, br.log_z);
@@ -93,6 +119,20 @@ Vector gaussian_posterior_control(const OneStepProblem& p) {
   const Matrix W = p.Q_final / p.lambda;
   const Vector b0 = p.x0 + p.A * p.x0 * p.dt;
   return -(p.dt * sd_inv + M.transpose() * W * M).ldlt().solve(M.transpose() * W * b0);
+}
+
+double uncontrolled_expected_terminal_cost(const OneStepProblem& p, int horizon) {
+  const Eigen::Index n = p.G.rows();
+  const double s = jump_scale(p.scaling, p.dt);
+  const Matrix phi = Matrix::Identity(n, n) + p.A * p.dt;
+  const Matrix step = p.G * (p.sigma_d * p.dt + p.nu_dt * s * s * p.sigma_j) * p.G.transpose();
+  Vector mean = p.x0;
+  Matrix cov = Matrix::Zero(n, n);
+  for (int i = 0; i < horizon; ++i) {  // x_{i+1} = Φ x_i + G(noise of step i)
+    mean = phi * mean;
+    cov = phi * cov * phi.transpose() + step;
+  }
+  return 0.5 * ((p.Q_final * cov).trace() + mean.dot(p.Q_final * mean));
 }
 
 double clt_chi_square(const Vector& estimate, const ExpectedUpdate& expected, double samples) {

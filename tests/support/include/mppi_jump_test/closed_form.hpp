@@ -23,9 +23,29 @@
 /// N(v; 0, Σ_D/Δt) exp(−S(v)/λ) whatever u and c are, so u + μ̄ is the Gaussian posterior mean
 /// v* = −(Δt Σ_D⁻¹ + MᵀWM)⁻¹ MᵀW (x₀ + A x₀ Δt): the expected map is constant (affine with
 /// slope 0), its fixed point is v* and its contraction rate is 0 (one step).
+/// Importance noise ε only (ImportanceNoise::brownian, docs/errata.md E13). The rollouts still
+/// jump, but q̃ and the averaged δu use ε alone. With δ_ε = ε/√Δt ~ N(0, Σ₀), Σ₀ = cΣ_D/Δt, and
+/// (jump branch only) j = s ε_J/Δt ~ N(0, Σ_j), Σ_j = s²Σ_J/Δt², independent of δ_ε, the
+/// terminal state is x₁ = b + M(δ_ε + j) (η/√Δt = δ_ε + j for K = J = I) and
+///     ln ω = −½ (δ_ε + j)ᵀMᵀWM(δ_ε + j) − bᵀWM(δ_ε + j) − ½ bᵀWb
+///            − [IS] (½ Δt uᵀΣ_D⁻¹u + Δt uᵀΣ_D⁻¹δ_ε + ½(1 − c⁻¹)Δt δ_εᵀΣ_D⁻¹δ_ε),
+/// while the update averages δu = δ_ε. No-jump branch (j = 0): exactly the formula above with
+/// Σ_b = Σ₀. Jump branch: a Gaussian integral over z = (δ_ε, j) ∈ ℝ²ⁿ with prior
+/// N(0, diag(Σ₀, Σ_j)) and ln ω = −½ zᵀA_z z − g_zᵀz − h,
+///     A_z = [[MᵀWM + [IS](1 − c⁻¹)ΔtΣ_D⁻¹, MᵀWM], [MᵀWM, MᵀWM]],
+///     g_z = [MᵀWb + [IS]ΔtΣ_D⁻¹u; MᵀWb],  h as above;
+/// P_z = diag(Σ₀, Σ_j)⁻¹ + A_z, μ_z = −P_z⁻¹g_z, Z = |diag(Σ₀, Σ_j) P_z|^{−½} exp(½ g_zᵀP_z⁻¹g_z − h).
+/// The tilted law of δ_ε in that branch is the marginal: mean = the first n entries of μ_z,
+/// covariance = the top-left n×n block of P_z⁻¹. μ̄ and V then follow by the same evidence-
+/// weighted mixture (and ω² for V) as in the combined case. (Setting the IS terms on δ_ε + j
+/// instead and averaging δ_ε + j recovers the combined form: the pair integral then only sees
+/// δ_ε + j ~ N(0, Σ₀ + Σ_j), so the two modes share one implementation.)
+/// Stochastic-gradient law: J = S does not depend on the mode, but δu does (δ_ε, not δ_ε + j).
+///
 /// Stochastic-gradient law without jumps: μ̄ = −P₀⁻¹MᵀW(b₀ + Mμ), so the expected iteration
 /// μ ← μ + α μ̄ is affine with slope I − α P₀⁻¹MᵀWM and fixed point μ* = −M⁻¹b₀ (G invertible).
 #include "mppi_jump/noise.hpp"
+#include "mppi_jump/rollout.hpp"
 #include "mppi_jump/update.hpp"
 
 namespace mppi_jump::test {
@@ -40,6 +60,7 @@ struct OneStepProblem {
   double nu_dt = 0.0;        ///< jump probability per step
   Matrix sigma_d, sigma_j;
   JumpScaling scaling = JumpScaling::algorithm1;
+  ImportanceNoise importance_noise = ImportanceNoise::combined;  ///< errata E13
 };
 
 struct ExpectedUpdate {
@@ -52,6 +73,13 @@ ExpectedUpdate expected_one_step(const OneStepProblem& problem, UpdateLaw law);
 
 /// v* above: the fixed point of the information-theoretic iteration without jumps.
 Vector gaussian_posterior_control(const OneStepProblem& problem);
+
+/// E_P[φ(x_N)] = E_P[½ x_Nᵀ Q_f x_N] for the law P of the uncontrolled jump diffusion (u = 0,
+/// c = 1, the problem's jumps; A, G, x₀, Σ_D, Σ_J, ν, Δt, scaling of `problem`) after `horizon`
+/// Euler–Maruyama steps with B = H = G. With Φ = I + AΔt, x_N = Φᴺx₀ + Σ_i Φ^{N−1−i} G(ε_i√Δt +
+/// I_i s ε_J,i), so E x_N = Φᴺx₀ and Cov x_N = Σ_i Φ^{N−1−i} G (Σ_D Δt + νΔt s² Σ_J) Gᵀ Φ^{N−1−i}ᵀ;
+/// E φ = ½ (tr(Q_f Cov) + E x_Nᵀ Q_f E x_N). The target of the importance-sampling check.
+double uncontrolled_expected_terminal_cost(const OneStepProblem& problem, int horizon);
 
 /// (x − μ)ᵀ (V/M)⁻¹ (x − μ): χ²_n under the CLT.
 double clt_chi_square(const Vector& estimate, const ExpectedUpdate& expected, double samples);
