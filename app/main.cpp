@@ -49,7 +49,7 @@ struct SettingFlags {
 
 // reference/ or optimized/: the same numbers bit for bit (tests/crosscheck), so the choice is
 // not part of the settings that results and checkpoints are keyed by.
-std::string implementation = "optimized";
+std::string implementation = "reference";
 
 void add_model_flags(CLI::App* cmd, SettingFlags& f) {
   cmd->add_option("--config", f.config_file, "JSON file of settings (flags win over it)");
@@ -78,7 +78,7 @@ void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
   f.add(cmd, "steps", "episode length in control steps (>= 1)");
   f.add(cmd, "iterations", "optimisation iterations per control step (>= 1)");
   cmd->add_option("--implementation", implementation,
-                  "optimized (parallel rollouts, default) | reference (serial); bit-identical results");
+                  "reference (serial, default) | optimized (parallel rollouts); bit-identical results");
 }
 
 double parse_double(const std::string& field, const std::string& text) {
