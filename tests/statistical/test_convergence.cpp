@@ -17,24 +17,7 @@ using namespace mppi_jump::test;
 
 namespace {
 
-// A 2-D problem with non-diagonal everything.
-OneStepProblem base_problem() {
-  OneStepProblem p;
-  p.A.resize(2, 2);
-  p.A << 0.0, 1.0, -1.0, -0.5;
-  p.G.resize(2, 2);
-  p.G << 1.0, 0.3, 0.0, 0.8;
-  p.Q_final.resize(2, 2);
-  p.Q_final << 4.0, 1.0, 1.0, 2.0;
-  p.x0.resize(2);
-  p.x0 << 1.0, -0.5;
-  p.u = Vector::Zero(2);
-  p.dt = 0.05;
-  p.lambda = 1.0;
-  p.sigma_d = sigma_d_of_dim(2);
-  p.sigma_j = sigma_j_of_dim(2);
-  return p;
-}
+OneStepProblem base_problem() { return two_state_problem(); }
 
 LinearSystem system_of(const OneStepProblem& p) {
   return control_channel_system(p.A, p.G, Matrix::Zero(p.G.rows(), p.G.rows()), p.Q_final, p.x0);

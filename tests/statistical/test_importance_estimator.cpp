@@ -37,23 +37,12 @@ namespace {
 constexpr int kHorizon = 3, kSamples = 60000;
 
 OneStepProblem estimator_problem() {
-  OneStepProblem p;
-  p.A.resize(2, 2);
-  p.A << 0.0, 1.0, -1.0, -0.5;
-  p.G.resize(2, 2);
-  p.G << 1.0, 0.3, 0.0, 0.8;
-  p.Q_final.resize(2, 2);
-  p.Q_final << 4.0, 1.0, 1.0, 2.0;
-  p.x0.resize(2);
+  OneStepProblem p = two_state_problem();
   p.x0 << 0.3, -0.2;
   p.u.resize(2);
   p.u << 1.5, -1.0;
-  p.dt = 0.05;
-  p.lambda = 1.0;
   p.exploration = 2.0;
   p.nu_dt = 0.3;
-  p.sigma_d = sigma_d_of_dim(2);
-  p.sigma_j = sigma_j_of_dim(2);
   p.scaling = JumpScaling::algorithm1;
   p.importance_noise = ImportanceNoise::brownian;
   return p;

@@ -1,5 +1,7 @@
 #include "mppi_jump_test/closed_form.hpp"
 
+#include "mppi_jump_test/fixtures.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -139,5 +141,24 @@ double clt_chi_square(const Vector& estimate, const ExpectedUpdate& expected, do
   const Vector d = estimate - expected.mean_shift;
   return samples * d.dot(expected.asymptotic_covariance.ldlt().solve(d));
 }
+
+OneStepProblem two_state_problem() {
+  OneStepProblem p;
+  p.A.resize(2, 2);
+  p.A << 0.0, 1.0, -1.0, -0.5;
+  p.G.resize(2, 2);
+  p.G << 1.0, 0.3, 0.0, 0.8;
+  p.Q_final.resize(2, 2);
+  p.Q_final << 4.0, 1.0, 1.0, 2.0;
+  p.x0.resize(2);
+  p.x0 << 1.0, -0.5;
+  p.u = Vector::Zero(2);
+  p.dt = 0.05;
+  p.lambda = 1.0;
+  p.sigma_d = sigma_d_of_dim(2);
+  p.sigma_j = sigma_j_of_dim(2);
+  return p;
+}
+
 
 }  // namespace mppi_jump::test

@@ -71,6 +71,10 @@ struct ExpectedUpdate {
 
 ExpectedUpdate expected_one_step(const OneStepProblem& problem, UpdateLaw law);
 
+/// A 2-D problem with non-diagonal everything (A, G, Q_f, Σ_D, Σ_J), u = 0, Δt = 0.05, λ = 1:
+/// the base case the convergence and estimator tests modify.
+OneStepProblem two_state_problem();
+
 /// v* above: the fixed point of the information-theoretic iteration without jumps.
 Vector gaussian_posterior_control(const OneStepProblem& problem);
 
