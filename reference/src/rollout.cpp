@@ -1,6 +1,7 @@
 #include "mppi_jump/rollout.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "mppi_jump/dynamics.hpp"
 #include "mppi_jump/validation.hpp"
@@ -50,6 +51,17 @@ SampleRollout sample_rollout(const System& system, const Sampler& sampler, const
   NoiseChannels channels = system.noise_channels(x);
   ImportanceMetric metric = importance_metric(channels.control, sampler.sigma_d_inverse);
   for (int i = 0; i < N; ++i) {
+    if (!x.allFinite()) {
+      // A diverged rollout: its costs are NaN, so importance_weights gives it weight 0 and
+      // counts it (reported, never averaged); the rest of its record is NaN too.
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      r.states.rightCols(N - i).setConstant(nan);
+      r.noise.rightCols(N - i).setConstant(nan);
+      r.perturbation.rightCols(N - i).setConstant(nan);
+      r.marks.rightCols(N - i).setConstant(nan);
+      r.state_cost = r.importance_cost = nan;
+      return r;
+    }
     const StepNoise noise = draw_step_noise(sampler.noise, iteration, sample, i);
     if (!constant && i > 0) {
       channels = system.noise_channels(x);

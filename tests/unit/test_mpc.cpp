@@ -252,3 +252,31 @@ TEST(RunEpisode, ResumedFromACheckpointIsBitIdentical) {
   wrong.controls = Matrix::Zero(1, 7);  // another horizon
   EXPECT_THROW(run_episode(cp, s, {}, &wrong), InvalidSetting);
 }
+
+TEST(SampleRollout, DivergedRolloutsAreReportedNotAveraged) {
+  // x' = 1e200 x overflows to inf within two steps: NaN costs, weight 0, and when every sample
+  // diverges the iteration fails loudly.
+  LinearSystemMatrices m;
+  m.A = Matrix::Identity(2, 2) * 1e200;
+  m.G = m.B = m.H = Matrix::Identity(2, 2);
+  m.Q = m.Q_final = Matrix::Identity(2, 2);
+  m.x0 = Vector::Ones(2);
+  const LinearSystem system(m);
+  SamplerSettings s;
+  s.samples = 4;
+  s.horizon = 6;
+  s.dt = 0.1;
+  s.sigma_d = Matrix::Identity(2, 2);
+  s.sigma_j = Matrix::Identity(2, 2);
+  const Sampler sampler = make_sampler(system, s);
+  const SampleRollout r = sample_rollout(system, sampler, m.x0, Matrix::Zero(2, 6), 0, 0);
+  EXPECT_TRUE(std::isnan(r.state_cost));
+  EXPECT_TRUE(std::isnan(r.importance_cost));
+  EXPECT_TRUE(std::isnan(r.states(0, 6)));
+  try {
+    optimize_control_sequence(system, sampler, UpdateLaw::importance_sampling, 1.0, m.x0, Matrix::Zero(2, 6), 0);
+    ADD_FAILURE() << "expected a NumericalError";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("no sampled cost is finite"), std::string::npos) << e.what();
+  }
+}

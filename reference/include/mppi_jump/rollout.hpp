@@ -59,7 +59,8 @@ struct Sampler {
 Sampler make_sampler(const System& system, const SamplerSettings& settings);
 
 /// Rollout m of iteration k (Algorithm 1's "for m"): Euler–Maruyama with zero-one jumps, and
-/// the running sums of S and S̃.
+/// the running sums of S and S̃. A rollout whose state stops being finite ends there with
+/// NaN costs (and NaN for the rest of its record), so that the weights count it.
 SampleRollout sample_rollout(const System& system, const Sampler& sampler, const Vector& x0,
                              const ControlSequence& controls, std::uint64_t iteration,
                              std::uint64_t sample);
