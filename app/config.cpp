@@ -45,7 +45,10 @@ Config default_config(const std::string& system) {
     c.dt = 0.02;
     c.lambda = 2.0;
     c.exploration = 1.0;
-    c.sigma_d.diagonal = {0.5};  // control-equivalent std sqrt(0.5/0.02) = 5 N
+    // Control-equivalent std sqrt(0.1/0.02) = 2.2 N. MPPI-Generic samples 5 N (Σ_D = 0.5), but as
+    // the true system's noise that equals the force limit and the pole is not held up reliably
+    // (measured: 5/10 and 4/10 trials upright at the end for new and old; 6/6 with 0.1).
+    c.sigma_d.diagonal = {0.1};
     c.nu = 0.25;                 // Table I
     c.sigma_j.diagonal = {2.0};  // Table I
     c.steps = 500;               // 10 s

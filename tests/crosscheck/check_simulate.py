@@ -45,8 +45,8 @@ CASES = [
      ["--noise", "on", "--nu", 20, "--sigma-d", 0.8, "--sigma-j", 0.3, "--seed",
       9223372036854775808, "--jump-scaling", "sde", "--dt", 0.01, "--initial-state",
       "-0.4,0.2,3.0,0.1"]),
-    ("noise on, defaults (Σ_D 0.5, ν 0.25, Σ_J 2, seed 1)",
-     dict(noise=True, dt=0.02, x0=[0.0] * 4, n=T, nu=0.25, sigma_d=0.5, sigma_j=2.0, seed=1,
+    ("noise on, defaults (Σ_D 0.1, ν 0.25, Σ_J 2, seed 1)",
+     dict(noise=True, dt=0.02, x0=[0.0] * 4, n=T, nu=0.25, sigma_d=0.1, sigma_j=2.0, seed=1,
           scaling="algorithm1"),
      ["--noise", "on"]),
 ]

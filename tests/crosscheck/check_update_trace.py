@@ -33,8 +33,8 @@ import xcheck as X  # noqa: E402
 
 REL = 1e-9
 M, N = 64, 30
-# Cart pole defaults (README): Δt 0.02, λ 2, c 1, Σ_D 0.5, ν 0.25, Σ_J 2, seed 1, x0 = 0.
-DEFAULTS = dict(dt=0.02, lam=2.0, c=1.0, sigma_d=0.5, sigma_j=2.0, nu=0.25, seed=1,
+# Cart pole defaults (README): Δt 0.02, λ 2, c 1, Σ_D 0.1, ν 0.25, Σ_J 2, seed 1, x0 = 0.
+DEFAULTS = dict(dt=0.02, lam=2.0, c=1.0, sigma_d=0.1, sigma_j=2.0, nu=0.25, seed=1,
                 scaling="algorithm1", controller="new", law="is", iteration=0,
                 alpha=1.0, alpha_decay=0.0, alpha_offset=1.0, controls=None, x0=None)
 
