@@ -47,7 +47,8 @@ Config default_config(const std::string& system) {
     c.exploration = 1.0;
     // Control-equivalent std sqrt(0.1/0.02) = 2.2 N. MPPI-Generic samples 5 N (Σ_D = 0.5), but as
     // the true system's noise that equals the force limit and the pole is not held up reliably
-    // (measured: 5/10 and 4/10 trials upright at the end for new and old; 6/6 with 0.1).
+    // (measured over 10 trials: upright at the end 5/10 new, 4/10 old with 0.5; 10/10 new,
+    // 8/10 old with 0.1).
     c.sigma_d.diagonal = {0.1};
     c.nu = 0.25;                 // Table I
     c.sigma_j.diagonal = {2.0};  // Table I
