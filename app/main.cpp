@@ -423,13 +423,26 @@ int command_simulate(const SettingFlags& f, const std::string& controls_path, co
   return x.allFinite() ? 0 : 1;
 }
 
-int command_sample(const SettingFlags& f, unsigned long long iteration, const std::string& output) {
+int command_sample(const SettingFlags& f, unsigned long long iteration, const std::string& stream,
+                   const std::string& output) {
+  if (stream != "sampling" && stream != "true")
+    throw InvalidSetting("stream", "must be sampling or true (got '" + stream + "')");
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
   SamplerSettings s = settings.sampler;
   s.sample_jumps = settings.controller == Controller::jump_aware;
-  const reference::Sampler sampler = reference::make_sampler(*system, s);
+  reference::Sampler sampler = reference::make_sampler(*system, s);
+  if (stream == "true") {
+    // The true system's streams: c = 1, always jumping at ν; key iteration = trial, sample 0,
+    // one row per time step of the episode.
+    TrueNoiseSettings world = settings.true_noise;
+    world.trial = iteration;
+    sampler.noise = reference::true_noise_source(*system, world, c.dt);
+    s.samples = 1;
+    s.horizon = c.steps;
+    s.sample_jumps = true;
+  }
   write_file_atomically(output, [&](std::ostream& out) {
     out << "sample,step";
     for (Eigen::Index i = 0; i < system->diffusion_dim(); ++i) out << ",eps" << i;
@@ -446,8 +459,9 @@ int command_sample(const SettingFlags& f, unsigned long long iteration, const st
         out << '\n';
       }
   });
-  std::printf("wrote %d samples x %d steps of noise (seed %llu, iteration %llu, c*Sigma_D, jumps %s) to %s\n",
-              s.samples, s.horizon, c.seed, iteration, s.sample_jumps ? "on" : "off", output.c_str());
+  std::printf("wrote %d sample(s) x %d steps of the %s noise (seed %llu, iteration %llu, %s, jumps %s) to %s\n",
+              s.samples, s.horizon, stream.c_str(), c.seed, iteration,
+              stream == "true" ? "Sigma_D" : "c*Sigma_D", s.sample_jumps ? "on" : "off", output.c_str());
   return 0;
 }
 
@@ -540,7 +554,7 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "help for every command");
 
   SettingFlags run_flags, compare_flags, simulate_flags, sample_flags, update_flags;
-  std::string trajectory, results, controls, noise = "on", output, trace, checkpoint;
+  std::string trajectory, results, controls, noise = "on", output, trace, checkpoint, stream = "sampling";
   int checkpoint_every = 25;
   bool as_json = false, progress = false;
   int trials = 1;
@@ -569,7 +583,8 @@ int main(int argc, char** argv) {
 
   auto* sample = app.add_subcommand("sample", "write the raw noise streams (ε, jump flag, mark) to CSV");
   add_controller_flags(sample, sample_flags);
-  sample->add_option("--iteration", iteration, "the key's iteration field");
+  sample->add_option("--iteration", iteration, "the key's iteration field (the trial, for --stream true)");
+  sample->add_option("--stream", stream, "sampling (the rollouts' streams, default) | true (the true system's, --steps rows)");
   sample->add_option("--output", output, "CSV to write")->required();
 
   auto* update = app.add_subcommand("update", "one optimisation iteration, with a full trace");
@@ -594,7 +609,7 @@ int main(int argc, char** argv) {
     if (*run) return command_run(run_flags, trajectory, as_json, progress, checkpoint, checkpoint_every);
     if (*compare) return command_compare(compare_flags, trials, results, as_json, progress);
     if (*simulate) return command_simulate(simulate_flags, controls, noise, output);
-    if (*sample) return command_sample(sample_flags, iteration, output);
+    if (*sample) return command_sample(sample_flags, iteration, stream, output);
     if (*update) return command_update(update_flags, controls, iteration, trace, output);
   } catch (const InvalidSetting& e) {
     std::fprintf(stderr, "mppi-jump: error: %s\n", e.what());

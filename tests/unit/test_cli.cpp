@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -201,4 +202,31 @@ TEST_F(Cli, RunResumesFromItsCheckpointBitIdentically) {
   write("bad_ck.json", "{\"settings\": 3}");
   expect_rejected(settings + " --checkpoint " + path("bad_ck.json"), "checkpoint");
   expect_rejected(settings + " --checkpoint-every 0", "checkpoint_every");
+}
+
+TEST_F(Cli, SampleWritesTheTrueSystemsStreamsThatRunUses) {
+  const std::string common = " --nu 10 --steps 40 --seed 3";
+  ASSERT_EQ(run("run --samples 8 --horizon 5" + common + " --trajectory " + path("run.csv")).status, 0);
+  ASSERT_EQ(run("sample --stream true" + common + " --output " + path("true.csv")).status, 0);
+  std::ifstream a(path("run.csv")), b(path("true.csv"));
+  std::string line_a, line_b;
+  std::getline(a, line_a);  // t,x,x_dot,theta,theta_dot,u0,eps0,jump,mark0
+  std::getline(b, line_b);  // sample,step,eps0,jump,mark0
+  int rows = 0, jumps = 0;
+  while (std::getline(b, line_b) && std::getline(a, line_a)) {
+    auto field = [](const std::string& line, int k) {
+      std::stringstream ss(line);
+      std::string item;
+      for (int i = 0; i <= k; ++i) std::getline(ss, item, ',');
+      return std::stod(item);
+    };
+    EXPECT_NEAR(field(line_a, 6), field(line_b, 2), 1e-12 * (1 + std::abs(field(line_b, 2)))) << rows;
+    EXPECT_EQ(field(line_a, 7), field(line_b, 3)) << rows;
+    EXPECT_NEAR(field(line_a, 8), field(line_b, 4), 1e-12 * (1 + std::abs(field(line_b, 4)))) << rows;
+    jumps += static_cast<int>(field(line_b, 3));
+    ++rows;
+  }
+  EXPECT_EQ(rows, 40);
+  EXPECT_GT(jumps, 0);
+  expect_rejected("sample --stream world --output " + path("x.csv"), "stream", "x.csv");
 }
