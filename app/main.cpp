@@ -500,9 +500,7 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   const auto& d = r.weights.diagnostics;
   Vector costs(static_cast<Eigen::Index>(r.samples.size()));
   for (std::size_t m = 0; m < r.samples.size(); ++m)
-    costs[static_cast<Eigen::Index>(m)] = settings.law == UpdateLaw::importance_sampling
-                                              ? r.samples[m].importance_cost
-                                              : r.samples[m].state_cost;
+    costs[static_cast<Eigen::Index>(m)] = reference::law_cost(r.samples[m], settings.law);
   if (!trace.empty())
     write_file_atomically(trace, [&](std::ostream& out) {
       json samples = json::array();

@@ -25,6 +25,10 @@ ControlSequence clamp_controls(const ControlSequence& controls, const Vector& lo
   return clamped;
 }
 
+double law_cost(const SampleRollout& sample, UpdateLaw law) {
+  return law == UpdateLaw::importance_sampling ? sample.importance_cost : sample.state_cost;
+}
+
 // Algorithm 1: the update loop
 IterationResult update_from_rollouts(const System& system, const Sampler& sampler, UpdateLaw law,
                                      double step_size, const ControlSequence& controls,
@@ -37,9 +41,7 @@ IterationResult update_from_rollouts(const System& system, const Sampler& sample
   perturbations.reserve(M);
   for (std::size_t m = 0; m < M; ++m) {
     const SampleRollout& r = result.samples[m];
-    // Eq. (36) weighs by the importance-sampled cost S̃; Eq. (49) by J = S (errata E7).
-    costs[static_cast<Eigen::Index>(m)] =
-        law == UpdateLaw::importance_sampling ? r.importance_cost : r.state_cost;
+    costs[static_cast<Eigen::Index>(m)] = law_cost(r, law);
     perturbations.push_back(r.perturbation);
   }
   result.weights = importance_weights(costs, sampler.settings.lambda);
@@ -72,8 +74,7 @@ NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& s, 
 }
 
 void validate(const System& system, const MpcSettings& s) {
-  SamplerSettings sampler = s.sampler;
-  (void)make_sampler(system, sampler);
+  (void)make_sampler(system, s.sampler);
   (void)true_noise_source(system, s.true_noise, s.sampler.dt);
   if (s.steps < 1) throw InvalidSetting("steps", "must be >= 1 (got " + std::to_string(s.steps) + ")");
   if (s.iterations_per_step < 1)

@@ -87,6 +87,9 @@ ControlSequence shift_control_sequence(const ControlSequence& controls, const Ve
 ControlSequence clamp_controls(const ControlSequence& controls, const Vector& lower,
                                const Vector& upper);
 
+/// The cost a law weighs a sample by: S̃ for Eq. (36), J = S for Eq. (49) (errata E7).
+double law_cost(const SampleRollout& sample, UpdateLaw law);
+
 /// Algorithm 1's update half, "for i = 0 to N − 1: u_i ← ...", from sampled rollouts: the
 /// weights of the law's cost (S̃ for Eq. 36, S for Eq. 49), the update, and the limits.
 IterationResult update_from_rollouts(const System& system, const Sampler& sampler, UpdateLaw law,
