@@ -13,6 +13,14 @@ find_package(Boost 1.74 REQUIRED)           # header-only parts: Boost.Math
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# SLEEF (libsleef-dev): deterministic elementary functions, the same bits in scalar and vector form.
+find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+find_library(SLEEF_LIBRARY sleef REQUIRED)
+
+# Every floating-point operation is the one written: no fused multiply-add contraction (it
+# changes the last bit, and only where the target has FMA), no -march=native. The reference and
+# optimized/ then give the same bits on every x86-64 machine (docs/performance.md).
+add_compile_options(-ffp-contract=off)
 
 add_subdirectory(reference)
 add_subdirectory(optimized)

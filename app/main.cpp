@@ -4,6 +4,7 @@
 //   simulate  open-loop rollout of a control sequence read from CSV
 //   sample    the raw noise streams, for testing them in another tool
 //   update    one optimisation iteration, with a full trace
+//   bench     reference/ against optimized/ at the paper's sizes (ns per sample-step)
 // Exit status: 0 success, 1 numerical failure, 2 bad input.
 #include <CLI/CLI.hpp>
 #include <boost/math/distributions/binomial.hpp>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <unistd.h>
 
+#include "bench.hpp"
 #include "config.hpp"
 #include "mppi_jump/dynamics.hpp"
 #include "mppi_jump/noise.hpp"
@@ -48,8 +50,9 @@ struct SettingFlags {
 };
 
 // reference/ or optimized/: the same numbers bit for bit (tests/crosscheck), so the choice is
-// not part of the settings that results and checkpoints are keyed by.
-std::string implementation = "reference";
+// not part of the settings that results and checkpoints are keyed by. optimized/ is the default
+// (docs/performance.md: 40-50 times faster on 2 cores).
+std::string implementation = "optimized";
 
 void add_model_flags(CLI::App* cmd, SettingFlags& f) {
   cmd->add_option("--config", f.config_file, "JSON file of settings (flags win over it)");
@@ -78,7 +81,7 @@ void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
   f.add(cmd, "steps", "episode length in control steps (>= 1)");
   f.add(cmd, "iterations", "optimisation iterations per control step (>= 1)");
   cmd->add_option("--implementation", implementation,
-                  "reference (serial, default) | optimized (parallel rollouts); bit-identical results");
+                  "optimized (batched SIMD kernels, OpenMP threads; default) | reference (serial); bit-identical results");
 }
 
 double parse_double(const std::string& field, const std::string& text) {
@@ -592,6 +595,15 @@ int main(int argc, char** argv) {
   update->add_option("--trace", trace, "JSON with every sample's noise, costs and weight");
   update->add_option("--output", output, "CSV of the updated controls");
 
+  BenchOptions bench_options;
+  auto* bench = app.add_subcommand("bench", "time one iteration: reference against optimized, 1 and all threads");
+  bench->add_flag("--json", as_json, "print the measurements as JSON");
+  bench->add_option("--repetitions", bench_options.repetitions, "measurements per row; the median is reported (default 3)");
+  bench->add_option("--instruction-set", bench_options.instruction_set,
+                    "the kernels' instruction set: avx512 | avx2 | sse2 (default: the widest this CPU has)");
+  bench->add_flag("--quick", bench_options.quick, "small sizes and short timings (a smoke test, not a measurement)");
+  bench->add_flag("--progress", progress, "print each row to stderr as it is measured");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -609,6 +621,15 @@ int main(int argc, char** argv) {
     if (*simulate) return command_simulate(simulate_flags, controls, noise, output);
     if (*sample) return command_sample(sample_flags, iteration, stream, output);
     if (*update) return command_update(update_flags, controls, iteration, trace, output);
+    if (*bench) {
+      bench_options.progress = progress;
+      const json report = run_benchmarks(bench_options);
+      if (as_json)
+        std::printf("%s\n", report.dump(2).c_str());
+      else
+        print_benchmarks(report);
+      return 0;
+    }
   } catch (const InvalidSetting& e) {
     std::fprintf(stderr, "mppi-jump: error: %s\n", e.what());
     return 2;

@@ -1,5 +1,9 @@
-// Cost of the reference implementation, reported per sample-step (M·N rollout steps).
+// One optimisation iteration of Algorithm 1 (M rollouts of N steps, the weights and the update),
+// reference/ against optimized/ with 1 and all threads, reported per sample-step (M·N).
+// Not a test: run by hand, ./build/bench/mppi_jump_bench; see docs/performance.md. The
+// program's `mppi-jump bench` measures the same table with its own timer.
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/mpc.hpp"
@@ -7,42 +11,22 @@
 #include "mppi_jump/quadrotor.hpp"
 
 using namespace mppi_jump;
-using namespace mppi_jump::reference;
 
 namespace {
 
-template <class S, bool Optimized = false>
-void optimize_iteration(benchmark::State& state, SamplerSettings s) {
-  const S system;
-  s.samples = static_cast<int>(state.range(0));
-  const Sampler sampler = make_sampler(system, s);
-  const Vector x = system.default_initial_state();
-  const ControlSequence U = system.control_init().replicate(1, s.horizon);
-  std::uint64_t k = 0;
-  for (auto _ : state) {
-    IterationResult r = (Optimized ? optimized::optimize_control_sequence : reference::optimize_control_sequence)(
-        system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k++);
-    benchmark::DoNotOptimize(r.controls.data());
-  }
-  const double sample_steps = static_cast<double>(s.samples) * s.horizon;
-  // kIsRate | kInvert gives seconds per sample-step; shown with an SI prefix (e.g. "412n").
-  state.counters["time_per_sample_step"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * sample_steps,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-
-SamplerSettings cartpole() {
+// The program's default sampler settings for each system (app/config.cpp).
+SamplerSettings cartpole_settings() {
   SamplerSettings s;
   s.horizon = 100;
   s.dt = 0.02;
   s.lambda = 2.0;
-  s.sigma_d = Matrix::Constant(1, 1, 0.5);
+  s.sigma_d = Matrix::Constant(1, 1, 0.1);
   s.jump_rate = 0.25;
   s.sigma_j = Matrix::Constant(1, 1, 2.0);
   return s;
 }
 
-SamplerSettings quadrotor() {
+SamplerSettings quadrotor_settings() {
   SamplerSettings s;
   s.horizon = 150;
   s.dt = 0.01;
@@ -53,15 +37,65 @@ SamplerSettings quadrotor() {
   return s;
 }
 
-void BM_CartPoleIteration(benchmark::State& state) { optimize_iteration<CartPole>(state, cartpole()); }
-void BM_QuadrotorIteration(benchmark::State& state) { optimize_iteration<Quadrotor>(state, quadrotor()); }
-void BM_CartPoleIterationOptimized(benchmark::State& state) { optimize_iteration<CartPole, true>(state, cartpole()); }
-void BM_QuadrotorIterationOptimized(benchmark::State& state) { optimize_iteration<Quadrotor, true>(state, quadrotor()); }
+void report(benchmark::State& state, const SamplerSettings& s) {
+  const double sample_steps = static_cast<double>(s.samples) * s.horizon;
+  // kIsRate | kInvert gives seconds per sample-step; shown with an SI prefix (e.g. "412n").
+  state.counters["time_per_sample_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * sample_steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+template <class S>
+void reference_iteration(benchmark::State& state, SamplerSettings s) {
+  const S system;
+  s.samples = static_cast<int>(state.range(0));
+  const reference::Sampler sampler = reference::make_sampler(system, s);
+  const Vector x = system.default_initial_state();
+  const ControlSequence U = system.control_init().replicate(1, s.horizon);
+  std::uint64_t k = 0;
+  for (auto _ : state) {
+    IterationResult r = reference::optimize_control_sequence(system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k++);
+    benchmark::DoNotOptimize(r.controls.data());
+  }
+  report(state, s);
+}
+
+// range(1): threads (0 = all).
+template <class S>
+void optimized_iteration(benchmark::State& state, SamplerSettings s) {
+  const S system;
+  s.samples = static_cast<int>(state.range(0));
+  const int previous = omp_get_max_threads();
+  if (state.range(1) > 0) omp_set_num_threads(static_cast<int>(state.range(1)));
+  const reference::Sampler sampler = reference::make_sampler(system, s);
+  const Vector x = system.default_initial_state();
+  const ControlSequence U = system.control_init().replicate(1, s.horizon);
+  optimized::Optimizer optimizer(system, sampler);
+  std::uint64_t k = 0;
+  for (auto _ : state) {
+    const IterationResult& r = optimizer.iterate(UpdateLaw::importance_sampling, 1.0, x, U, k++);
+    benchmark::DoNotOptimize(r.controls.data());
+  }
+  omp_set_num_threads(previous);
+  state.SetLabel(optimized::instruction_set() + ", " + std::to_string(state.range(1) > 0 ? state.range(1) : previous) +
+                 " threads");
+  report(state, s);
+}
+
+void BM_CartPoleReference(benchmark::State& st) { reference_iteration<CartPole>(st, cartpole_settings()); }
+void BM_QuadrotorReference(benchmark::State& st) { reference_iteration<Quadrotor>(st, quadrotor_settings()); }
+void BM_CartPoleOptimized(benchmark::State& st) { optimized_iteration<CartPole>(st, cartpole_settings()); }
+void BM_QuadrotorOptimized(benchmark::State& st) { optimized_iteration<Quadrotor>(st, quadrotor_settings()); }
 
 }  // namespace
 
-BENCHMARK(BM_CartPoleIteration)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_QuadrotorIteration)->Arg(300)->Unit(benchmark::kMillisecond);
+// The paper's sizes: cart pole 1000 x 100, quadrotor 3000 x 150.
+BENCHMARK(BM_CartPoleReference)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QuadrotorReference)->Arg(3000)->Unit(benchmark::kMillisecond);
 // Wall-clock time for the parallel versions (CPU time would add up the threads).
-BENCHMARK(BM_CartPoleIterationOptimized)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_QuadrotorIterationOptimized)->Arg(300)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CartPoleOptimized)->Args({1000, 1})->Args({1000, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_QuadrotorOptimized)->Args({3000, 1})->Args({3000, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+// A sweep of M for the cart pole, all threads.
+BENCHMARK(BM_CartPoleOptimized)
+    ->ArgsProduct({{256, 1024, 4096, 16384}, {0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -1,8 +1,23 @@
-# optimized/: the reference API with parallel rollouts (OpenMP), bit-identical results.
+# optimized/: the reference API with batched SIMD kernels (one per instruction set, chosen at
+# run time) and OpenMP over blocks of samples; bit-identical results (tests/crosscheck).
 find_package(OpenMP REQUIRED)
-add_library(mppi_jump_optimized src/mpc.cpp)
+add_library(mppi_jump_optimized
+  src/mpc.cpp
+  src/dispatch.cpp
+  src/kernel_sse2.cpp
+  src/kernel_avx2.cpp
+  src/kernel_avx512.cpp
+)
 add_library(mppi_jump::optimized ALIAS mppi_jump_optimized)
 target_include_directories(mppi_jump_optimized PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(mppi_jump_optimized PUBLIC mppi_jump::reference OpenMP::OpenMP_CXX)
+target_include_directories(mppi_jump_optimized SYSTEM PRIVATE ${SLEEF_INCLUDE_DIR})
+target_link_libraries(mppi_jump_optimized PUBLIC mppi_jump::reference OpenMP::OpenMP_CXX PRIVATE ${SLEEF_LIBRARY})
 target_compile_options(mppi_jump_optimized PRIVATE -Wall -Wextra -Wpedantic)
+# Only these two files are compiled for wider vector units; they include no Eigen and no
+# standard-library templates (src/kernel_api.hpp), so no inline code built for AVX can be
+# merged into the baseline. -Wpedantic is off there: GCC vector extensions.
+set_source_files_properties(src/kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-Wno-pedantic")
+set_source_files_properties(src/kernel_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-Wno-pedantic;-Wno-maybe-uninitialized")
+set_source_files_properties(src/kernel_sse2.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")

@@ -13,6 +13,7 @@ packages=(
   librandom123-dev       # Random123: counter-based Philox streams
   libcli11-dev           # CLI11: the command-line program
   nlohmann-json3-dev     # JSON configs and traces
+  libsleef-dev           # SLEEF: deterministic vector math (same bits scalar and SIMD)
   python3 python3-sympy  # symbolic proofs (proofs/), run with /usr/bin/python3
 )
 # SymPy version the golden files in proofs/golden were generated with.

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "mppi_jump/elementary.hpp"
+
 namespace mppi_jump {
 
 CartPole::CartPole(CartPoleParameters parameters) : parameters_(parameters) {}
@@ -15,7 +17,8 @@ double angle_from_upright(double theta) {
 // f(x) of Eq. (4): the cart pole's accelerations with F = 0
 Vector CartPole::drift(const Vector& x) const {
   const auto& p = parameters_;
-  const double s = std::sin(x[2]), c = std::cos(x[2]), w = x[3];
+  const auto [s, c] = elementary::sincos(x[2]);
+  const double w = x[3];
   const double d = p.cart_mass + p.pole_mass * s * s;
   Vector f(4);
   f << x[1], p.pole_mass * s * (p.pole_length * w * w + p.gravity * c) / d, w,
@@ -27,7 +30,7 @@ Vector CartPole::drift(const Vector& x) const {
 // G(x) of Eq. (4): how the force enters the accelerations
 Matrix CartPole::control_matrix(const Vector& x) const {
   const auto& p = parameters_;
-  const double s = std::sin(x[2]), c = std::cos(x[2]);
+  const auto [s, c] = elementary::sincos(x[2]);
   const double d = p.cart_mass + p.pole_mass * s * s;
   Matrix G(4, 1);
   G << 0.0, 1.0 / d, 0.0, -c / (p.pole_length * d);
@@ -36,7 +39,7 @@ Matrix CartPole::control_matrix(const Vector& x) const {
 
 double CartPole::state_cost(const Vector& x) const {
   const auto& p = parameters_;
-  const double up = 1.0 + std::cos(x[2]);  // 0 upright, 2 hanging
+  const double up = 1.0 + elementary::sincos(x[2]).cos;  // 0 upright, 2 hanging
   return p.weight_position * x[0] * x[0] + p.weight_velocity * x[1] * x[1] +
          p.weight_angle * up * up + p.weight_angular_velocity * x[3] * x[3];
 }

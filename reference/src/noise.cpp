@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "mppi_jump/elementary.hpp"
 #include "mppi_jump/validation.hpp"
 
 namespace mppi_jump {
@@ -50,11 +51,12 @@ Vector standard_normals(const NoiseKey& key, Eigen::Index count) {
     for (int pair = 0; pair < 2; ++pair) {
       const double u0 = uniform_from_word(w[2 * pair]);
       const double u1 = uniform_from_word(w[2 * pair + 1]);
-      const double radius = std::sqrt(-2.0 * std::log(u0));
+      const double radius = std::sqrt(-2.0 * elementary::log(u0));
       const double angle = 2.0 * std::numbers::pi * u1;
+      const elementary::SineCosine trig = elementary::sincos(angle);
       const Eigen::Index i = 4 * block + 2 * pair;
-      if (i < count) z[i] = radius * std::cos(angle);
-      if (i + 1 < count) z[i + 1] = radius * std::sin(angle);
+      if (i < count) z[i] = radius * trig.cos;
+      if (i + 1 < count) z[i + 1] = radius * trig.sin;
     }
   }
   return z;

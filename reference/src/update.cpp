@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "mppi_jump/elementary.hpp"
 #include "mppi_jump/validation.hpp"
 
 namespace mppi_jump {
@@ -16,7 +17,13 @@ namespace reference {
 // Eq. (37), normalised, with the costs shifted by their minimum
 Weights importance_weights(const Vector& costs, double lambda) {
   Weights result;
+  importance_weights(costs, lambda, result);
+  return result;
+}
+
+void importance_weights(const Vector& costs, double lambda, Weights& result) {
   WeightDiagnostics& d = result.diagnostics;
+  d = WeightDiagnostics{};
   d.samples = static_cast<int>(costs.size());
   double min_cost = std::numeric_limits<double>::infinity();
   for (double c : costs) {
@@ -37,11 +44,10 @@ Weights importance_weights(const Vector& costs, double lambda) {
   for (Eigen::Index i = 0; i < costs.size(); ++i) {
     const double c = costs[i];
     const bool usable = std::isfinite(c);
-    result.weights[i] = usable ? std::exp(-(c - min_cost) / lambda) : 0.0;
+    result.weights[i] = usable ? elementary::exp(-(c - min_cost) / lambda) : 0.0;
   }
   result.weights /= result.weights.sum();  // the sum is >= 1: the best sample has weight 1
   d.effective_sample_size = 1.0 / result.weights.squaredNorm();
-  return result;
 }
 
 // Eq. (5), with the log-sum-exp shift of Eq. (37)
@@ -49,8 +55,8 @@ double free_energy(const Vector& costs, double lambda) {
   const Weights w = importance_weights(costs, lambda);  // validates and finds min S
   double sum = 0;
   for (double c : costs)
-    if (std::isfinite(c)) sum += std::exp(-(c - w.diagnostics.min_cost) / lambda);
-  return w.diagnostics.min_cost / lambda - std::log(sum / static_cast<double>(costs.size()));
+    if (std::isfinite(c)) sum += elementary::exp(-(c - w.diagnostics.min_cost) / lambda);
+  return w.diagnostics.min_cost / lambda - elementary::log(sum / static_cast<double>(costs.size()));
 }
 
 // Eq. (37): Σ_m w_m δu^m

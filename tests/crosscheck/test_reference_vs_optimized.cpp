@@ -1,7 +1,13 @@
-// reference/ and optimized/ behind one API give the same numbers, bit for bit, whatever the
-// thread count (as Abseil checks its slow and fast Randen against one golden array).
+// reference/ and optimized/ behind one API give the same numbers, bit for bit, for every
+// shipped system, setting, sample count, thread count and instruction set (as Abseil checks
+// its slow and fast Randen against one golden array).
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
+
+#include <cstring>
+#include <functional>
 
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/linear.hpp"
@@ -12,6 +18,67 @@
 using namespace mppi_jump;
 
 namespace {
+
+// Bitwise equality (so +0 and −0 differ), with any NaN equal to any NaN (both sides mark a
+// diverged rollout with NaN; the payload is not part of the contract).
+bool same_bits(double a, double b) {
+  if (std::isnan(a) && std::isnan(b)) return true;
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+::testing::AssertionResult same_bits(const Matrix& a, const Matrix& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols())
+    return ::testing::AssertionFailure() << "sizes " << a.rows() << "x" << a.cols() << " and " << b.rows() << "x"
+                                         << b.cols();
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      if (!same_bits(a(i, j), b(i, j)))
+        return ::testing::AssertionFailure() << "(" << i << ", " << j << "): " << std::hexfloat << a(i, j) << " vs "
+                                             << b(i, j);
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult same_rollouts(const std::vector<SampleRollout>& a, const std::vector<SampleRollout>& b) {
+  if (a.size() != b.size()) return ::testing::AssertionFailure() << a.size() << " vs " << b.size() << " samples";
+  for (std::size_t m = 0; m < a.size(); ++m) {
+    const auto fail = [&](const char* what) { return ::testing::AssertionFailure() << "sample " << m << ": " << what; };
+    if (auto r = same_bits(a[m].states, b[m].states); !r) return fail("states ") << r.message();
+    if (auto r = same_bits(a[m].noise, b[m].noise); !r) return fail("noise ") << r.message();
+    if (auto r = same_bits(a[m].perturbation, b[m].perturbation); !r) return fail("perturbation ") << r.message();
+    if (auto r = same_bits(a[m].marks, b[m].marks); !r) return fail("marks ") << r.message();
+    if (a[m].jumps != b[m].jumps) return fail("jumps");
+    if (!same_bits(a[m].state_cost, b[m].state_cost)) return fail("S");
+    if (!same_bits(a[m].importance_cost, b[m].importance_cost)) return fail("S~");
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult same_iteration(const IterationResult& a, const IterationResult& b) {
+  if (auto r = same_bits(a.controls, b.controls); !r) return ::testing::AssertionFailure() << "controls " << r.message();
+  if (auto r = same_bits(a.weights.weights, b.weights.weights); !r)
+    return ::testing::AssertionFailure() << "weights " << r.message();
+  const WeightDiagnostics &x = a.weights.diagnostics, &y = b.weights.diagnostics;
+  if (x.nonfinite_costs != y.nonfinite_costs || x.infinite_costs != y.infinite_costs ||
+      !same_bits(x.min_cost, y.min_cost) || !same_bits(x.effective_sample_size, y.effective_sample_size))
+    return ::testing::AssertionFailure() << "weight diagnostics";
+  return ::testing::AssertionSuccess();
+}
+
+// Runs `body` once per (instruction set, thread count), restoring both afterwards.
+void for_every_kernel(const std::vector<int>& thread_counts, const std::function<void()>& body) {
+  const std::string isa = optimized::instruction_set();
+  const int threads = omp_get_max_threads();
+  for (const std::string& name : optimized::available_instruction_sets()) {
+    optimized::set_instruction_set(name);
+    for (int t : thread_counts) {
+      omp_set_num_threads(t);
+      SCOPED_TRACE(name + ", " + std::to_string(t) + " threads");
+      body();
+    }
+  }
+  optimized::set_instruction_set(isa);
+  omp_set_num_threads(threads);
+}
 
 SamplerSettings settings_for(const System& system, int samples, int horizon, double dt) {
   SamplerSettings s;
@@ -27,16 +94,12 @@ SamplerSettings settings_for(const System& system, int samples, int horizon, dou
   return s;
 }
 
-void expect_same_rollouts(const std::vector<SampleRollout>& a, const std::vector<SampleRollout>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t m = 0; m < a.size(); ++m) {
-    EXPECT_EQ(a[m].states, b[m].states) << m;
-    EXPECT_EQ(a[m].noise, b[m].noise) << m;
-    EXPECT_EQ(a[m].perturbation, b[m].perturbation) << m;
-    EXPECT_EQ(a[m].jumps, b[m].jumps) << m;
-    EXPECT_EQ(a[m].state_cost, b[m].state_cost) << m;
-    EXPECT_EQ(a[m].importance_cost, b[m].importance_cost) << m;
-  }
+// A full (non-diagonal) positive-definite covariance, so that L, Σ_D⁻¹ and J mix components.
+Matrix full_covariance(Eigen::Index d, double scale) {
+  Matrix a = Matrix::Identity(d, d);
+  for (Eigen::Index i = 0; i < d; ++i)
+    for (Eigen::Index j = 0; j < i; ++j) a(i, j) = 0.3 / static_cast<double>(1 + i + j);
+  return scale * a * a.transpose();
 }
 
 LinearSystem general_linear_system() {
@@ -46,67 +109,261 @@ LinearSystem general_linear_system() {
   m.B = (Matrix(3, 3) << 1, 0, 0.2, 0, 1.5, 0, 0.1, 0, 0.7).finished();
   m.G = m.B * (Matrix(3, 2) << 1, 0, 0.5, 1, 0, -1).finished();
   m.H = m.B * (Matrix(3, 2) << 0.3, 0, 0, 1, 1, 0).finished();
-  m.Q = Matrix::Identity(3, 3);
+  m.Q = (Matrix(3, 3) << 2, 0.1, 0, 0.1, 1, 0.3, 0, 0.3, 1.5).finished();
   m.Q_final = 5 * Matrix::Identity(3, 3);
   m.x0 = (Vector(3) << 1, 0, -1).finished();
   return LinearSystem(m);
 }
 
+LinearSystem wide_linear_system() {
+  // n = 6, m = 5, p = 5, q = 4: Eigen's dot order beyond one packet, a rectangular B.
+  LinearSystemMatrices m;
+  const int n = 6;
+  m.A = Matrix::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    m.A(i, i) = -0.3 - 0.1 * i;
+    if (i + 1 < n) m.A(i, i + 1) = 0.5;
+  }
+  m.B = Matrix::Zero(n, 5);
+  for (int i = 0; i < 5; ++i) {
+    m.B(i, i) = 1.0 + 0.1 * i;
+    m.B(i + 1, i) = 0.2;
+  }
+  m.G = m.B * full_covariance(5, 1.0);
+  m.H = m.B.leftCols(4);
+  m.Q = Matrix::Identity(n, n) + 0.1 * Matrix::Ones(n, n);
+  m.Q_final = 2 * Matrix::Identity(n, n);
+  m.x0 = Vector::LinSpaced(n, -1, 1);
+  return LinearSystem(m);
+}
+
+struct Case {
+  std::string name;
+  const System* system;
+  SamplerSettings settings;
+  Vector x;
+  ControlSequence controls;
+};
+
+ControlSequence wavy_controls(const System& system, int horizon) {
+  ControlSequence U = system.control_init().replicate(1, horizon);
+  for (int j = 0; j < horizon; ++j)
+    for (Eigen::Index c = 0; c < U.rows(); ++c) U(c, j) += 0.3 * std::sin(0.7 * j + static_cast<double>(c));
+  return U;
+}
+
+void expect_same_everything(const Case& c) {
+  SCOPED_TRACE(c.name);
+  const reference::Sampler sampler = reference::make_sampler(*c.system, c.settings);
+  const std::uint64_t k = 5;
+  const auto expected = reference::sample_rollouts(*c.system, sampler, c.x, c.controls, k);
+  const IterationResult is = reference::optimize_control_sequence(*c.system, sampler, UpdateLaw::importance_sampling,
+                                                                  1.0, c.x, c.controls, k);
+  const IterationResult sg = reference::optimize_control_sequence(*c.system, sampler, UpdateLaw::stochastic_gradient,
+                                                                  0.37, c.x, c.controls, k);
+  for_every_kernel({1, 2, 3, 7}, [&] {
+    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(*c.system, sampler, c.x, c.controls, k), expected));
+    const IterationResult got_is = optimized::optimize_control_sequence(*c.system, sampler, UpdateLaw::importance_sampling,
+                                                                        1.0, c.x, c.controls, k);
+    EXPECT_TRUE(same_iteration(got_is, is));
+    EXPECT_TRUE(same_rollouts(got_is.samples, is.samples));
+    optimized::Optimizer optimizer(*c.system, sampler);
+    EXPECT_TRUE(same_iteration(optimizer.iterate(UpdateLaw::stochastic_gradient, 0.37, c.x, c.controls, k), sg));
+    EXPECT_TRUE(same_iteration(optimizer.iterate(UpdateLaw::importance_sampling, 1.0, c.x, c.controls, k), is));
+  });
+}
+
 }  // namespace
 
-TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEveryThreadCount) {
+TEST(ReferenceVsOptimized, ShippedSystemsHaveTheBatchedKernel) {
+  EXPECT_TRUE(optimized::has_batched_kernel(CartPole()));
+  EXPECT_TRUE(optimized::has_batched_kernel(Quadrotor()));
+  EXPECT_TRUE(optimized::has_batched_kernel(general_linear_system()));
+  EXPECT_TRUE(optimized::has_batched_kernel(wide_linear_system()));
+  EXPECT_FALSE(optimized::available_instruction_sets().empty());
+  EXPECT_EQ(optimized::available_instruction_sets().back(), "sse2");
+}
+
+// Every setting that changes the kernel's path, on every shipped system.
+TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
   const CartPole cartpole;
   const Quadrotor quadrotor;
   const LinearSystem linear = general_linear_system();
-  const std::vector<std::pair<const System*, SamplerSettings>> cases = {
-      {&cartpole, settings_for(cartpole, 37, 25, 0.02)},
-      {&quadrotor, settings_for(quadrotor, 23, 30, 0.01)},
-      {&linear, settings_for(linear, 41, 20, 0.05)}};
-  for (const auto& [system, s] : cases) {
-    const reference::Sampler sampler = reference::make_sampler(*system, s);
-    const Vector x = system->default_initial_state();
-    const ControlSequence U = system->control_init().replicate(1, s.horizon) +
-                              0.1 * Matrix::Ones(system->control_dim(), s.horizon);
-    const auto expected = reference::sample_rollouts(*system, sampler, x, U, 5);
-    const IterationResult expected_update =
-        reference::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5);
-    for (int threads : {1, 2, 3, 7}) {
-      omp_set_num_threads(threads);
-      SCOPED_TRACE(system->name() + ", threads " + std::to_string(threads));
-      expect_same_rollouts(optimized::sample_rollouts(*system, sampler, x, U, 5), expected);
-      const IterationResult got =
-          optimized::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5);
-      EXPECT_EQ(got.controls, expected_update.controls);
-      EXPECT_EQ(got.weights.weights, expected_update.weights.weights);
+  const LinearSystem wide = wide_linear_system();
+  const std::vector<std::pair<const System*, double>> systems = {
+      {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}, {&wide, 0.05}};
+  for (const auto& [system, dt] : systems) {
+    for (int samples : {1, 7, 37}) {
+      Case c{system->name() + " M " + std::to_string(samples), system, settings_for(*system, samples, 25, dt),
+             system->default_initial_state(), wavy_controls(*system, 25)};
+      expect_same_everything(c);
+    }
+    Case base{system->name(), system, settings_for(*system, 23, 20, dt), system->default_initial_state(),
+              wavy_controls(*system, 20)};
+    {
+      Case c = base;
+      c.name += ", old controller (no jumps sampled)";
+      c.settings.sample_jumps = false;
+      expect_same_everything(c);
+    }
+    {
+      Case c = base;
+      c.name += ", brownian importance noise, sde scaling, c = 1";
+      c.settings.importance_noise = ImportanceNoise::brownian;
+      c.settings.jump_scaling = JumpScaling::sde;
+      c.settings.exploration = 1.0;
+      expect_same_everything(c);
+    }
+    {
+      Case c = base;
+      c.name += ", combined noise, sde scaling, c = 0.6, full covariances";
+      c.settings.jump_scaling = JumpScaling::sde;
+      c.settings.exploration = 0.6;
+      c.settings.sigma_d = full_covariance(system->diffusion_dim(), 0.3);
+      c.settings.sigma_j = full_covariance(system->jump_dim(), 1.5);
+      expect_same_everything(c);
+    }
+    {
+      Case c = base;
+      c.name += ", frequent jumps, singular sigma_j";
+      c.settings.jump_rate = 30.0 * 0.01 / dt;  // ν Δt = 0.3
+      c.settings.sigma_j = Matrix::Zero(system->jump_dim(), system->jump_dim());
+      c.settings.sigma_j(0, 0) = 3.0;
+      expect_same_everything(c);
     }
   }
+}
+
+TEST(ReferenceVsOptimized, ManySamplesNotAMultipleOfTheLanes) {
+  const CartPole cartpole;
+  const Quadrotor quadrotor;
+  expect_same_everything(Case{"cartpole M 1001", &cartpole, settings_for(cartpole, 1001, 30, 0.02),
+                              cartpole.default_initial_state(), wavy_controls(cartpole, 30)});
+  expect_same_everything(Case{"quadrotor M 1001", &quadrotor, settings_for(quadrotor, 1001, 12, 0.01),
+                              quadrotor.default_initial_state(), wavy_controls(quadrotor, 12)});
+}
+
+// Rollouts that diverge: NaN costs and records from the step where the state stops being finite.
+TEST(ReferenceVsOptimized, DivergingRollouts) {
+  LinearSystemMatrices m;
+  m.A = (Matrix(2, 2) << 400, 0, 0, 1).finished();  // x₁ grows ×9 per step of 0.02: overflows
+  m.B = m.G = m.H = Matrix::Identity(2, 2);
+  m.Q = m.Q_final = Matrix::Identity(2, 2);
+  m.x0 = (Vector(2) << 1e-3, 1).finished();
+  const LinearSystem system(m);
+  SamplerSettings s = settings_for(system, 13, 400, 0.02);
+  s.sigma_d = 1e3 * Matrix::Identity(2, 2);
+  const reference::Sampler sampler = reference::make_sampler(system, s);
+  const ControlSequence U = Matrix::Zero(2, 400);
+  const auto expected = reference::sample_rollouts(system, sampler, m.x0, U, 3);
+  ASSERT_TRUE(std::isnan(expected[0].state_cost));  // the case is what it claims
+  for_every_kernel({1, 2}, [&] {
+    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(system, sampler, m.x0, U, 3), expected));
+    optimized::Optimizer optimizer(system, sampler);
+    EXPECT_THROW(optimizer.iterate(UpdateLaw::importance_sampling, 1.0, m.x0, U, 3), NumericalError);
+  });
 }
 
 TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
   const CartPole cartpole;
-  MpcSettings s;
-  s.sampler = settings_for(cartpole, 64, 30, 0.02);
-  s.steps = 20;
-  s.true_noise.sigma_d = s.sampler.sigma_d;
-  s.true_noise.sigma_j = s.sampler.sigma_j;
-  s.true_noise.jump_rate = s.sampler.jump_rate;
-  s.true_noise.seed = 4;
-  for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
-    s.law = law;
-    const EpisodeResult expected = reference::run_episode(cartpole, s);
-    for (int threads : {1, 2, 5}) {
-      omp_set_num_threads(threads);
-      const EpisodeResult got = optimized::run_episode(cartpole, s);
-      EXPECT_EQ(got.states, expected.states) << threads;
-      EXPECT_EQ(got.controls, expected.controls) << threads;
-      EXPECT_EQ(got.running_cost, expected.running_cost) << threads;
-    }
+  const Quadrotor quadrotor;
+  for (const System* system : {static_cast<const System*>(&cartpole), static_cast<const System*>(&quadrotor)}) {
+    MpcSettings s;
+    const double dt = system == &cartpole ? 0.02 : 0.01;
+    s.sampler = settings_for(*system, 64, 30, dt);
+    s.steps = 15;
+    s.iterations_per_step = 2;
+    s.step_size = {0.8, 0.6, 3.0};
+    s.true_noise.sigma_d = s.sampler.sigma_d;
+    s.true_noise.sigma_j = s.sampler.sigma_j;
+    s.true_noise.jump_rate = s.sampler.jump_rate;
+    s.true_noise.seed = 4;
+    s.true_noise.trial = 2;
+    for (Controller controller : {Controller::jump_aware, Controller::gaussian_only})
+      for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+        s.controller = controller;
+        s.law = law;
+        SCOPED_TRACE(system->name() + (controller == Controller::jump_aware ? " new" : " old") +
+                     (law == UpdateLaw::importance_sampling ? " is" : " sg"));
+        const EpisodeResult expected = reference::run_episode(*system, s);
+        for_every_kernel({1, 2, 5}, [&] {
+          const EpisodeResult got = optimized::run_episode(*system, s);
+          EXPECT_TRUE(same_bits(got.states, expected.states));
+          EXPECT_TRUE(same_bits(got.controls, expected.controls));
+          EXPECT_TRUE(same_bits(got.running_cost, expected.running_cost));
+          EXPECT_EQ(got.nonfinite_samples, expected.nonfinite_samples);
+          EXPECT_TRUE(same_bits(got.min_effective_sample_size, expected.min_effective_sample_size));
+          EXPECT_EQ(got.outcome.success, expected.outcome.success);
+        });
+      }
   }
 }
 
+// Generated settings: random sizes, rates, covariances, exploration, scalings and keys.
+RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedCartPoleAndLinearSettings, ()) {
+  const CartPole cartpole;
+  const LinearSystem linear = general_linear_system();
+  const bool use_cartpole = *rc::gen::arbitrary<bool>();
+  const System& system = use_cartpole ? static_cast<const System&>(cartpole) : linear;
+  SamplerSettings s;
+  s.samples = *rc::gen::inRange(1, 40);
+  s.horizon = *rc::gen::inRange(1, 15);
+  s.dt = *rc::gen::element(0.005, 0.01, 0.02, 0.05);
+  s.lambda = *rc::gen::element(0.1, 1.0, 3.0, 50.0);
+  s.exploration = *rc::gen::element(0.3, 1.0, 2.5);
+  const double scale = *rc::gen::element(0.01, 0.5, 3.0);
+  s.sigma_d = full_covariance(system.diffusion_dim(), scale);
+  s.sigma_j = full_covariance(system.jump_dim(), *rc::gen::element(0.0, 1.0, 10.0));
+  s.jump_rate = *rc::gen::element(0.0, 1.0, 10.0);
+  s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde);
+  s.importance_noise = *rc::gen::element(ImportanceNoise::combined, ImportanceNoise::brownian);
+  s.sample_jumps = *rc::gen::arbitrary<bool>();
+  s.seed = *rc::gen::arbitrary<std::uint64_t>();
+  const std::uint64_t k = *rc::gen::arbitrary<std::uint64_t>();
+  const reference::Sampler sampler = reference::make_sampler(system, s);
+  const ControlSequence U = wavy_controls(system, s.horizon);
+  const Vector x = system.default_initial_state();
+  const auto expected = reference::sample_rollouts(system, sampler, x, U, k);
+  const std::string isa = optimized::instruction_set();
+  for (const std::string& name : optimized::available_instruction_sets()) {
+    optimized::set_instruction_set(name);
+    RC_ASSERT(same_rollouts(optimized::sample_rollouts(system, sampler, x, U, k), expected));
+  }
+  optimized::set_instruction_set(isa);
+}
+
+TEST(ReferenceVsOptimized, SystemsWithoutABatchedKernelUseTheReferenceKernel) {
+  // A user's own system: the reference's per-sample kernel, in parallel, the same numbers.
+  class Pendulum final : public ControlChannelSystem {
+   public:
+    std::string name() const override { return "pendulum"; }
+    Eigen::Index state_dim() const override { return 2; }
+    Eigen::Index control_dim() const override { return 1; }
+    Vector drift(const Vector& x) const override { return (Vector(2) << x[1], -std::sin(x[0]) - 0.1 * x[1]).finished(); }
+    Matrix control_matrix(const Vector&) const override { return (Matrix(2, 1) << 0, 1).finished(); }
+    double state_cost(const Vector& x) const override { return x.squaredNorm(); }
+    double terminal_cost(const Vector&) const override { return 0; }
+    Vector default_initial_state() const override { return (Vector(2) << 1, 0).finished(); }
+    TaskOutcome evaluate_task(const Matrix&, double) const override { return {true, ""}; }
+  } pendulum;
+  EXPECT_FALSE(optimized::has_batched_kernel(pendulum));
+  const SamplerSettings s = settings_for(pendulum, 19, 10, 0.05);
+  const reference::Sampler sampler = reference::make_sampler(pendulum, s);
+  const Vector x = pendulum.default_initial_state();
+  const ControlSequence U = wavy_controls(pendulum, 10);
+  const IterationResult expected =
+      reference::optimize_control_sequence(pendulum, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 2);
+  for_every_kernel({1, 3}, [&] {
+    const IterationResult got =
+        optimized::optimize_control_sequence(pendulum, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 2);
+    EXPECT_TRUE(same_iteration(got, expected));
+    EXPECT_TRUE(same_rollouts(got.samples, expected.samples));
+  });
+}
+
 TEST(ReferenceVsOptimized, FailuresInsideTheParallelRegionAreReported) {
-  // A singular metric (a control no noise reaches) throws in every rollout; the optimized
-  // version must rethrow it, not terminate or swallow it.
+  // A singular metric (a control no noise reaches): the optimized version throws the
+  // reference's error, it does not terminate or swallow it.
   LinearSystemMatrices m;
   m.A = Matrix::Zero(2, 2);
   m.B = (Matrix(2, 1) << 1, 0).finished();
@@ -118,5 +375,21 @@ TEST(ReferenceVsOptimized, FailuresInsideTheParallelRegionAreReported) {
   SamplerSettings s = settings_for(system, 8, 5, 0.1);
   const reference::Sampler sampler = reference::make_sampler(system, s);
   omp_set_num_threads(2);
-  EXPECT_THROW(optimized::sample_rollouts(system, sampler, m.x0, Matrix::Zero(1, 5), 0), NumericalError);
+  std::string expected, got;
+  try {
+    reference::sample_rollouts(system, sampler, m.x0, Matrix::Zero(1, 5), 0);
+  } catch (const NumericalError& e) {
+    expected = e.what();
+  }
+  try {
+    optimized::sample_rollouts(system, sampler, m.x0, Matrix::Zero(1, 5), 0);
+  } catch (const NumericalError& e) {
+    got = e.what();
+  }
+  EXPECT_FALSE(expected.empty());
+  EXPECT_EQ(got, expected);
+}
+
+TEST(ReferenceVsOptimized, UnknownInstructionSetIsRefused) {
+  EXPECT_THROW(optimized::set_instruction_set("avx1024"), InvalidSetting);
 }

@@ -45,6 +45,9 @@ namespace reference {
 /// NaN (and −∞) costs get weight 0 and are counted; throws NumericalError if no cost is finite.
 Weights importance_weights(const Vector& costs, double lambda);
 
+/// The same, into `out` (reusing its storage: no allocation once out.weights has M entries).
+void importance_weights(const Vector& costs, double lambda, Weights& out);
+
 /// Eq. (5) estimated from M samples of S drawn under P: F = −log((1/M) Σ_m exp(−S_m/λ)),
 /// evaluated as min S/λ − log((1/M) Σ_m exp(−(S_m − min S)/λ)) so that it never overflows.
 /// λF is the lower bound of Eq. (11) and (16) on the cost. Non-finite costs are skipped

@@ -1,34 +1,95 @@
 #pragma once
 /// optimized/: the API of reference/ (same names, same signatures, namespace
-/// mppi_jump::optimized) with the M rollouts of every iteration run in parallel (OpenMP).
+/// mppi_jump::optimized), fast, with the reference's numbers bit for bit.
 ///
-/// What it changes and why: the rollouts of Algorithm 1 are independent given their keys, so
-/// they are spread over threads; each rollout is still computed by the reference kernel
-/// (reference::sample_rollout) and the weights and the update are summed serially in sample
-/// order, so the numbers are bit-identical to reference/ for any thread count (checked by
-/// tests/crosscheck/test_reference_vs_optimized.cpp). A faster per-sample kernel must keep
-/// that property or state the tolerance it gives up.
+/// What it changes and why:
+///  - Batched kernels (optimized/src/kernel.inl): W samples advance in lock-step in SIMD lanes
+///    (structure of arrays; W = 2, 4 or 8 doubles for SSE2, AVX2, AVX-512), with the Philox
+///    streams, the Box–Muller transform, the dynamics, S, S̃ and δu computed in registers,
+///    and no allocation. One build runs on any x86-64: the widest instruction set the CPU
+///    has is picked at run time (instruction_set()).
+///  - OpenMP over blocks of samples, a workspace reused across iterations (Optimizer).
+///  - The weighted mean of the perturbations (Eq. 37) vectorised across (step, control)
+///    entries, each entry summed over the samples in sample order.
+/// What it keeps: every floating-point operation of reference/, in the same order, per sample;
+/// the elementary functions are SLEEF's deterministic ones on both sides (reference/include/
+/// mppi_jump/elementary.hpp) and nothing is fused (-ffp-contract=off). So every result equals
+/// reference/'s bit for bit, for any thread count and instruction set
+/// (tests/crosscheck/test_reference_vs_optimized.cpp). The weights (Eq. 37, O(M)) are the
+/// reference's own function, serial.
+///
+/// The fast path: a system gets the batched kernel when it is one of the shipped systems —
+/// CartPole, Quadrotor, or a LinearSystem with n <= 12 and m, p, q <= 6 — (has_batched_kernel).
+/// Any other System (a user's own) runs here too, on the per-sample reference kernel with
+/// the samples in parallel: the same numbers, a smaller speed-up. To give a system of your own
+/// the fast path, write a model struct in optimized/src/kernel.inl (its f, G, B, H, q and φ
+/// on SIMD lanes, in the operation order of your System's functions: see CartPoleModel),
+/// add it to BatchedModel and to the selection in optimized/src/mpc.cpp, and add it to the
+/// cross-check suite, which proves the orders match.
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "mppi_jump/mpc.hpp"
 
 namespace mppi_jump::optimized {
 
-/// As reference::sample_rollouts, the samples in parallel.
+/// As reference::sample_rollouts (every sample's full record).
 std::vector<SampleRollout> sample_rollouts(const System& system, const reference::Sampler& sampler,
                                            const Vector& x0, const ControlSequence& controls,
                                            std::uint64_t iteration);
 
-/// As reference::optimize_control_sequence, with the parallel rollouts.
+/// As reference::optimize_control_sequence (with every sample's record, as the reference).
 IterationResult optimize_control_sequence(const System& system, const reference::Sampler& sampler,
                                           UpdateLaw law, double step_size, const Vector& x,
                                           const ControlSequence& controls, std::uint64_t k);
 
-/// As reference::run_episode, with the parallel rollouts.
+/// As reference::run_episode.
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
                           const ProgressCallback& progress = {},
                           const EpisodeCheckpoint* resume = nullptr,
                           const CheckpointCallback& checkpoint = {});
 
+/// One system and sampler's iterations with a reused workspace: after the first call,
+/// iterate() allocates nothing on the heap (tests/crosscheck/test_allocations.cpp).
+class Optimizer {
+ public:
+  Optimizer(const System& system, const reference::Sampler& sampler);
+  ~Optimizer();
+  Optimizer(const Optimizer&) = delete;
+  Optimizer& operator=(const Optimizer&) = delete;
+
+  /// reference::optimize_control_sequence, without the per-sample records unless
+  /// `record_samples` (then result().samples is filled, which allocates).
+  const IterationResult& iterate(UpdateLaw law, double step_size, const Vector& x,
+                                 const ControlSequence& controls, std::uint64_t k,
+                                 bool record_samples = false);
+  /// reference::sample_rollouts with this workspace (every sample's record; no update).
+  std::vector<SampleRollout> sample_rollouts(const Vector& x, const ControlSequence& controls, std::uint64_t k);
+  /// Whether this system runs on the batched kernel (else the per-sample reference kernel).
+  bool batched() const;
+
+  struct State;  ///< the workspace (defined in optimized/src/mpc.cpp)
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
+/// Whether `system` has a batched kernel (see above).
+bool has_batched_kernel(const System& system);
+
 /// Threads the rollouts use (OpenMP's current maximum).
 int threads();
+
+/// The instruction set the kernels use now: "avx512", "avx2" or "sse2".
+std::string instruction_set();
+/// Doubles per SIMD vector of instruction_set().
+int vector_lanes();
+/// The instruction sets this CPU can run, widest first.
+std::vector<std::string> available_instruction_sets();
+/// Use a given instruction set (for tests and benchmarks; the default is the widest). Throws
+/// InvalidSetting if this CPU cannot run it. The environment variable MPPI_JUMP_ISA sets the
+/// initial choice the same way.
+void set_instruction_set(const std::string& name);
 
 }  // namespace mppi_jump::optimized

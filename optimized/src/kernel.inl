@@ -1,0 +1,444 @@
+// The batched rollout kernel, written once and compiled once per instruction set: included by
+// kernel_<isa>.cpp inside namespace isa_<name>::{anonymous}, after the primitives
+//   W (lanes), vd (W doubles), vu (W uint64), vm (W int64 mask), vsqrt, vmul32 (32x32->64 bit
+//   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions).
+//
+// What it changes against reference/ and why: SIMD lanes are samples (W rollouts advance in
+// lock-step, structure of arrays), state and costs live in registers, nothing is allocated,
+// and the constant matrices are applied without Eigen. What it keeps: every floating-point
+// operation of the reference, in the reference's order, on every lane, so each lane's result
+// is bit for bit the reference's rollout. The orders are Eigen's (baseline SSE2 build):
+//   matrix x vector  Σ_j A_ij v_j summed j = 0, 1, ... from 0     (matvec_row below)
+//   vector . vector  Eigen's two-lane tree                          (eigen_dot below)
+// and both are pinned against Eigen by tests/crosscheck/test_kernel_orders.cpp.
+
+constexpr unsigned long long kPhiloxM0 = 0xD2E7470EE14C6C93ull, kPhiloxM1 = 0xCA5A826395121157ull;
+constexpr unsigned long long kPhiloxW0 = 0x9E3779B97F4A7C15ull, kPhiloxW1 = 0xBB67AE8584CAA73Bull;
+constexpr double kTwoPi = 2.0 * 3.14159265358979323846;  // as 2.0 * std::numbers::pi
+constexpr int kMaxDim = 13;                                // largest n of any fast-path model
+constexpr int kMaxChannels = 6;                            // largest m, p, q
+
+inline vd splat(double x) { return vd{} + x; }
+inline vu splatu(unsigned long long x) { return vu{} + x; }
+inline vd select(vm mask, vd yes, vd no) { return mask ? yes : no; }
+inline bool any(vm mask) {
+  long long r = 0;
+  for (int l = 0; l < W; ++l) r |= mask[l];
+  return r != 0;
+}
+
+// --- Philox4x64-10 (Random123), lane-parallel ------------------------------------------------
+// hi and lo words of the 128-bit product a·M, from four 32x32-bit products.
+inline void mulhilo(vu a, unsigned long long M, vu& hi, vu& lo) {
+  const vu low32 = splatu(0xFFFFFFFFull);
+  const vu m_lo = splatu(M & 0xFFFFFFFFull), m_hi = splatu(M >> 32);
+  const vu a_hi = a >> 32;
+  const vu ll = vmul32(a, m_lo), lh = vmul32(a, m_hi), hl = vmul32(a_hi, m_lo), hh = vmul32(a_hi, m_hi);
+  const vu cross = (ll >> 32) + (lh & low32) + hl;
+  hi = hh + (lh >> 32) + (cross >> 32);
+  lo = (cross << 32) | (ll & low32);
+}
+
+struct Block {
+  vu word[4];
+};
+
+// Counter {c0, c1, c2, c3}, key {k0, k1}: the reference's philox_block, W counters at once.
+inline Block philox(vu c0, vu c1, vu c2, vu c3, unsigned long long k0, unsigned long long k1) {
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      k0 += kPhiloxW0;
+      k1 += kPhiloxW1;
+    }
+    vu hi0, lo0, hi1, lo1;
+    mulhilo(c0, kPhiloxM0, hi0, lo0);
+    mulhilo(c2, kPhiloxM1, hi1, lo1);
+    const vu n0 = hi1 ^ c1 ^ k0, n2 = hi0 ^ c3 ^ k1;
+    c0 = n0;
+    c1 = lo1;
+    c2 = n2;
+    c3 = lo0;
+  }
+  return {{c0, c1, c2, c3}};
+}
+
+// ((w >> 12) + 0.5) · 2⁻⁵², exactly as reference::uniform_from_word: the 52-bit integer is
+// made a double by the exponent trick (exact), then the same two exact operations.
+inline vd uniform_from_word(vu w) {
+  const vu bits = (w >> 12) | 0x4330000000000000ull;  // 2⁵² + (w >> 12)
+  const vd integer = (vd)bits - 0x1.0p52;
+  return (integer + 0.5) * 0x1.0p-52;
+}
+
+// The `count` standard normals of one key (reference::standard_normals): Box–Muller pairs.
+inline void standard_normals(vu iteration, vu sample, vu step, unsigned long long seed,
+                             unsigned long long purpose, int count, vd* z) {
+  for (int block = 0; 4 * block < count; ++block) {
+    const Block w = philox(iteration, sample, step, splatu(static_cast<unsigned long long>(block)), seed, purpose);
+    for (int pair = 0; pair < 2; ++pair) {
+      const int i = 4 * block + 2 * pair;
+      if (i >= count) break;
+      const vd radius = vsqrt(-2.0 * vlog(uniform_from_word(w.word[2 * pair])));
+      const vd angle = kTwoPi * uniform_from_word(w.word[2 * pair + 1]);
+      vd sine, cosine;
+      vsincos(angle, sine, cosine);
+      z[i] = radius * cosine;
+      if (i + 1 < count) z[i + 1] = radius * sine;
+    }
+  }
+}
+
+// --- Eigen's orders ----------------------------------------------------------------------------
+// Row i of A v (A rows x cols, column-major): Eigen's gemv accumulates from 0 in column order.
+inline vd matvec_row(const double* A, int rows, int cols, int i, const vd* v) {
+  vd acc = splat(0.0);
+  for (int j = 0; j < cols; ++j) acc = A[i + j * rows] * v[j] + acc;
+  return acc;
+}
+
+// Σ t_k as Eigen's vectorised redux sums a dot product of two dense vectors (2-double packets,
+// two accumulators, then the packet's two halves, then the tail).
+inline vd eigen_sum(const vd* t, int count) {
+  if (count < 2) return t[0];
+  const int packets = (count / 2) * 2, packets2 = (count / 4) * 4;
+  vd a0 = t[0], a1 = t[1];
+  if (packets > 2) {
+    vd b0 = t[2], b1 = t[3];
+    for (int k = 4; k < packets2; k += 4) {
+      a0 = a0 + t[k];
+      a1 = a1 + t[k + 1];
+      b0 = b0 + t[k + 2];
+      b1 = b1 + t[k + 3];
+    }
+    a0 = a0 + b0;
+    a1 = a1 + b1;
+    if (packets > packets2) {
+      a0 = a0 + t[packets2];
+      a1 = a1 + t[packets2 + 1];
+    }
+  }
+  vd r = a0 + a1;
+  for (int k = packets; k < count; ++k) r = r + t[k];
+  return r;
+}
+
+inline vd eigen_dot(const vd* a, const vd* b, int count) {
+  vd t[kMaxDim] = {};
+  for (int k = 0; k < count; ++k) t[k] = a[k] * b[k];
+  return eigen_sum(t, count);
+}
+
+// --- Models: f, G, B, H, q, φ and the Euler step of each system, as reference/src/<system>.cpp
+struct StepInputs {
+  const double* u;  // m, the nominal control of this step (the same for every lane)
+  const vd* eps;    // p, ε
+  const vd* mark;   // q, ε_J (zero where no jump)
+  vm jump;          // I_j per lane
+  bool any_jump;
+  double dt, sqrt_dt, jump_scale;
+};
+
+struct CartPoleModel {
+  static constexpr int n = 4, m = 1, p = 1, q = 1;
+  const double* k;  // CartPoleParameter
+  struct Cache {
+    vd s, c;  // sin θ, cos θ at the current state
+  };
+  void prepare(const vd* x, Cache& cache) const { vsincos(x[2], cache.s, cache.c); }
+  vd state_cost(const vd* x, const Cache& cache) const {
+    const vd up = 1.0 + cache.c;
+    return ((k[cp_weight_position] * x[0] * x[0] + k[cp_weight_velocity] * x[1] * x[1]) +
+            k[cp_weight_angle] * up * up) +
+           k[cp_weight_angular_velocity] * x[3] * x[3];
+  }
+  vd terminal_cost(const vd* x) const {
+    Cache cache;
+    prepare(x, cache);
+    return k[cp_terminal_weight] * state_cost(x, cache);
+  }
+  // x ← x + (f + G u) Δt + G ε √Δt [+ G ε_J s]  (B = H = G)
+  void step(vd* x, const StepInputs& in, const Cache& cache) const {
+    const double mc = k[cp_cart_mass], mp = k[cp_pole_mass], l = k[cp_pole_length], g = k[cp_gravity];
+    const vd s = cache.s, c = cache.c, w = x[3];
+    const vd d = mc + mp * s * s;
+    const vd f[4] = {x[1], mp * s * (l * w * w + g * c) / d, w,
+                     (-mp * l * w * w * c * s - (mc + mp) * g * s) / (l * d)};
+    const vd G[4] = {splat(0.0), 1.0 / d, splat(0.0), -c / (l * d)};
+    const vd u = splat(in.u[0]);
+    for (int i = 0; i < 4; ++i) {
+      const vd drift = f[i] + (G[i] * u + 0.0);
+      vd increment = (G[i] * in.eps[0] + 0.0) * in.sqrt_dt;
+      if (in.any_jump) increment = select(in.jump, increment + (G[i] * in.mark[0] + 0.0) * in.jump_scale, increment);
+      x[i] = (x[i] + drift * in.dt) + increment;
+    }
+  }
+};
+
+struct QuadrotorModel {
+  static constexpr int n = 13, m = 4, p = 4, q = 4;
+  enum { P = 0, V = 3, Qt = 6, Wr = 10 };
+  const double* k;  // QuadrotorParameter
+  struct Cache {};
+  void prepare(const vd*, Cache&) const {}
+  vd state_cost(const vd* x, const Cache&) const {
+    const vd d0 = x[P] - k[qr_target_x], d1 = x[P + 1] - k[qr_target_y], d2 = x[P + 2] - k[qr_target_z];
+    const vd position = (d0 * d0 + d1 * d1) + d2 * d2;
+    const vd velocity = (x[V] * x[V] + x[V + 1] * x[V + 1]) + x[V + 2] * x[V + 2];
+    const vd attitude = (x[Qt + 1] * x[Qt + 1] + x[Qt + 2] * x[Qt + 2]) + x[Qt + 3] * x[Qt + 3];
+    const vd rate = (x[Wr] * x[Wr] + x[Wr + 1] * x[Wr + 1]) + x[Wr + 2] * x[Wr + 2];
+    const vd cost = ((k[qr_weight_position] * position + k[qr_weight_velocity] * velocity) +
+                     k[qr_weight_attitude] * attitude) +
+                    k[qr_weight_rate] * rate;
+    return select(x[P + 2] < 0.0, cost + k[qr_floor_penalty], cost);
+  }
+  vd terminal_cost(const vd* x) const { return k[qr_terminal_weight] * state_cost(x, Cache{}); }
+  // G has one non-zero per row: rows V·(thrust) = R(q)e₃/m and rows ω·(rate i) = 1/τ; the
+  // zero entries of Eigen's dense sum contribute +0, hence the "+ 0.0".
+  void step(vd* x, const StepInputs& in, const Cache&) const {
+    const double mass = k[qr_mass], tau = k[qr_time_constant], g = k[qr_gravity];
+    const vd w = x[Qt], qx = x[Qt + 1], qy = x[Qt + 2], qz = x[Qt + 3];
+    const vd a = x[Wr], b = x[Wr + 1], c = x[Wr + 2];
+    const vd bz[3] = {2.0 * (qx * qz + w * qy), 2.0 * (qy * qz - w * qx), 1.0 - 2.0 * (qx * qx + qy * qy)};
+    vd f[13], G_u[13], G_eps[13], G_mark[13];
+    f[P] = x[V];
+    f[P + 1] = x[V + 1];
+    f[P + 2] = x[V + 2];
+    f[V] = g * (bz[0] - 0.0);
+    f[V + 1] = g * (bz[1] - 0.0);
+    f[V + 2] = g * (bz[2] - 1.0);
+    f[Qt] = 0.5 * (-qx * a - qy * b - qz * c);
+    f[Qt + 1] = 0.5 * (w * a + qy * c - qz * b);
+    f[Qt + 2] = 0.5 * (w * b + qz * a - qx * c);
+    f[Qt + 3] = 0.5 * (w * c + qx * b - qy * a);
+    f[Wr] = -a / tau;
+    f[Wr + 1] = -b / tau;
+    f[Wr + 2] = -c / tau;
+    const double rate_gain = 1.0 / tau;
+    const vd thrust_gain[3] = {bz[0] / mass, bz[1] / mass, bz[2] / mass};
+    auto apply_G = [&](const vd* v, vd* out) {  // G v, Eigen's dense order
+      for (int i = 0; i < 13; ++i) out[i] = splat(0.0);
+      for (int i = 0; i < 3; ++i) {
+        out[V + i] = thrust_gain[i] * v[3] + 0.0;
+        out[Wr + i] = rate_gain * v[i] + 0.0;
+      }
+    };
+    const vd u[4] = {splat(in.u[0]), splat(in.u[1]), splat(in.u[2]), splat(in.u[3])};
+    apply_G(u, G_u);
+    apply_G(in.eps, G_eps);
+    if (in.any_jump) apply_G(in.mark, G_mark);
+    for (int i = 0; i < 13; ++i) {
+      const vd drift = f[i] + G_u[i];
+      vd increment = G_eps[i] * in.sqrt_dt;
+      if (in.any_jump) increment = select(in.jump, increment + G_mark[i] * in.jump_scale, increment);
+      x[i] = (x[i] + drift * in.dt) + increment;
+    }
+    // normalize_state: q ← q / |q| (Eigen's fixed-size-4 norm: (q0² + q2²) + (q1² + q3²))
+    const vd norm = vsqrt((x[Qt] * x[Qt] + x[Qt + 2] * x[Qt + 2]) + (x[Qt + 1] * x[Qt + 1] + x[Qt + 3] * x[Qt + 3]));
+    const vm positive = norm > 0.0;
+    for (int i = Qt; i < Qt + 4; ++i) x[i] = select(positive, x[i] / norm, x[i]);
+  }
+};
+
+// dx = (A x + G u) dt + B dw + H dP, q = ½ xᵀQx, φ = ½ xᵀQ_f x (reference/src/linear.cpp).
+struct LinearModel {
+  int n, m, p, q;
+  const double *A, *G, *B, *H, *Q, *Q_final;
+  struct Cache {};
+  void prepare(const vd*, Cache&) const {}
+  vd quadratic(const double* M, const vd* x) const {
+    vd Mx[kMaxDim];
+    for (int i = 0; i < n; ++i) Mx[i] = matvec_row(M, n, n, i, x);
+    return 0.5 * eigen_dot(x, Mx, n);
+  }
+  vd state_cost(const vd* x, const Cache&) const { return quadratic(Q, x); }
+  vd terminal_cost(const vd* x) const { return quadratic(Q_final, x); }
+  void step(vd* x, const StepInputs& in, const Cache&) const {
+    vd u[kMaxChannels], next[kMaxDim];
+    for (int j = 0; j < m; ++j) u[j] = splat(in.u[j]);
+    for (int i = 0; i < n; ++i) {
+      const vd drift = matvec_row(A, n, n, i, x) + matvec_row(G, n, m, i, u);
+      vd increment = matvec_row(B, n, p, i, in.eps) * in.sqrt_dt;
+      if (in.any_jump)
+        increment = select(in.jump, increment + matvec_row(H, n, q, i, in.mark) * in.jump_scale, increment);
+      next[i] = (x[i] + drift * in.dt) + increment;
+    }
+    for (int i = 0; i < n; ++i) x[i] = next[i];
+  }
+};
+
+// --- Algorithm 1's sampling loop for W samples at once ---------------------------------------
+inline void store_lanes(vd v, double* const* rows, int offset, int valid, int first) {
+  for (int l = 0; l < valid; ++l) rows[first + l][offset] = v[l];
+}
+
+template <class Model>
+void rollout_group(const Model& model, int n, int m, int p, int q, const KernelProblem& pr,
+                   const KernelOutput& out, int first, int valid) {
+  const int N = pr.horizon;
+  const double nan = __builtin_nan("");
+  const vu iteration = splatu(pr.iteration);
+  vu sample;
+  for (int l = 0; l < W; ++l) sample[l] = static_cast<unsigned long long>(first + l);
+  vd x[kMaxDim];
+  for (int i = 0; i < n; ++i) x[i] = splat(pr.x0[i]);
+  vd S = splat(0.0), S_tilde = splat(0.0);
+  vm alive = splat(0.0) == 0.0;  // all lanes
+  const bool record = out.states != nullptr;
+  if (record)
+    for (int i = 0; i < n; ++i) store_lanes(x[i], out.states, i, valid, first);
+  const bool jumps = pr.jump_probability > 0;
+  const vd nan_v = splat(nan);
+
+  for (int step = 0; step < N; ++step) {
+    // The reference stops a rollout whose state is no longer finite: costs NaN, record NaN.
+    vd finite_probe = splat(0.0);
+    for (int i = 0; i < n; ++i) finite_probe = finite_probe + (x[i] - x[i]);
+    alive = alive & (finite_probe == 0.0);
+
+    // Noise of the step (reference::draw_step_noise): ε = L z, the zero-one jump, ε_J = L_J z.
+    const vu step_counter = splatu(static_cast<unsigned long long>(step));
+    vd z[kMaxChannels], eps[kMaxChannels], mark[kMaxChannels];
+    standard_normals(iteration, sample, step_counter, pr.seed, 1 /*sampling_diffusion*/, p, z);
+    for (int i = 0; i < p; ++i) eps[i] = matvec_row(pr.diffusion_cholesky, p, p, i, z);
+    vm jump = splat(0.0) != 0.0;  // no lane
+    bool any_jump = false;
+    if (jumps) {
+      const Block timer = philox(iteration, sample, step_counter, splatu(0), pr.seed, 2 /*sampling_jump_time*/);
+      jump = uniform_from_word(timer.word[0]) < pr.jump_probability;
+      any_jump = any(jump);
+    }
+    for (int i = 0; i < q; ++i) mark[i] = splat(0.0);
+    if (any_jump) {
+      standard_normals(iteration, sample, step_counter, pr.seed, 3 /*sampling_jump_mark*/, q, z);
+      for (int i = 0; i < q; ++i) mark[i] = select(jump, matvec_row(pr.mark_cholesky, q, q, i, z), splat(0.0));
+    }
+    // η: the noise of q̃ and δu (errata E13).
+    vd eta[kMaxChannels];
+    for (int i = 0; i < p; ++i) eta[i] = eps[i];
+    if (pr.combined_noise && any_jump)
+      for (int i = 0; i < p; ++i)
+        eta[i] = select(jump, eps[i] + matvec_row(pr.jump_channels, p, q, i, mark) * pr.jump_factor, eps[i]);
+
+    // Costs: S += q Δt, S̃ += q̃ Δt with q̃ of Eq. (35).
+    typename Model::Cache cache;
+    model.prepare(x, cache);
+    const vd state_cost = model.state_cost(x, cache);
+    vd u[kMaxChannels], B_eta[kMaxChannels], Sinv_eta[kMaxChannels];
+    for (int c = 0; c < m; ++c) u[c] = splat(pr.controls[step * m + c]);
+    for (int c = 0; c < m; ++c) B_eta[c] = matvec_row(pr.noise_metric, m, p, c, eta);
+    for (int i = 0; i < p; ++i) Sinv_eta[i] = matvec_row(pr.sigma_d_inverse, p, p, i, eta);
+    const vd cross = pr.lambda * eigen_dot(u, B_eta, m) / pr.sqrt_dt;
+    const vd exploration = pr.exploration_coefficient * eigen_dot(eta, Sinv_eta, p) / pr.dt;
+    S = S + state_cost * pr.dt;
+    S_tilde = S_tilde + (((state_cost + pr.control_cost[step]) + cross) + exploration) * pr.dt;
+
+    // δu = 𝒢⁻¹ℬ η / √Δt, the perturbation both laws average.
+    for (int c = 0; c < m; ++c) {
+      const vd du = select(alive, matvec_row(pr.perturbation_map, m, p, c, eta) / pr.sqrt_dt, nan_v);
+      for (int l = 0; l < valid; ++l)
+        out.perturbation[static_cast<long long>(first + l) * m * N + step * m + c] = du[l];
+    }
+    if (record) {
+      for (int i = 0; i < p; ++i) store_lanes(select(alive, eta[i], nan_v), out.noise, step * p + i, valid, first);
+      for (int i = 0; i < q; ++i) store_lanes(select(alive, mark[i], nan_v), out.marks, step * q + i, valid, first);
+      for (int l = 0; l < valid; ++l) out.jumps[first + l][step] = (alive[l] && jump[l]) ? 1 : 0;
+    }
+
+    // Euler–Maruyama step with the zero-one jump.
+    const StepInputs in{pr.controls + step * m, eps, mark, jump, any_jump, pr.dt, pr.sqrt_dt, pr.jump_scale};
+    model.step(x, in, cache);
+    if (record)
+      for (int i = 0; i < n; ++i) store_lanes(select(alive, x[i], nan_v), out.states, (step + 1) * n + i, valid, first);
+  }
+  const vd phi = model.terminal_cost(x);
+  S = select(alive, S + phi, nan_v);
+  S_tilde = select(alive, S_tilde + phi, nan_v);
+  for (int l = 0; l < valid; ++l) {
+    out.state_cost[first + l] = S[l];
+    out.importance_cost[first + l] = S_tilde[l];
+  }
+}
+
+template <class Model>
+void rollouts_of(const Model& model, int n, int m, int p, int q, const KernelProblem& pr,
+                 const KernelOutput& out, int first, int count) {
+  for (int g = 0; g < count; g += W) {
+    const int valid = count - g < W ? count - g : W;
+    rollout_group(model, n, m, p, q, pr, out, first + g, valid);
+  }
+}
+
+void rollouts(const KernelProblem& pr, const KernelOutput& out, int first, int count) {
+  switch (pr.model) {
+    case BatchedModel::cartpole:
+      rollouts_of(CartPoleModel{pr.parameters}, 4, 1, 1, 1, pr, out, first, count);
+      break;
+    case BatchedModel::quadrotor:
+      rollouts_of(QuadrotorModel{pr.parameters}, 13, 4, 4, 4, pr, out, first, count);
+      break;
+    case BatchedModel::linear:
+      rollouts_of(LinearModel{pr.n, pr.m, pr.p, pr.q, pr.A, pr.G, pr.B, pr.H, pr.Q, pr.Q_final},
+                  pr.n, pr.m, pr.p, pr.q, pr, out, first, count);
+      break;
+  }
+}
+
+typedef double vd_unaligned __attribute__((vector_size(sizeof(vd)), aligned(8)));
+
+void weighted_sum(const double* weights, const double* P, int samples, int entries, int begin,
+                  int end, double* out) {
+  int e = begin;
+  for (; e + W <= end; e += W) {
+    vd acc = splat(0.0);
+    for (int s = 0; s < samples; ++s)
+      if (weights[s] != 0.0)
+        acc = acc + weights[s] * *reinterpret_cast<const vd_unaligned*>(P + static_cast<long long>(s) * entries + e);
+    *reinterpret_cast<vd_unaligned*>(out + e) = acc;
+  }
+  for (; e < end; ++e) {
+    double acc = 0.0;
+    for (int s = 0; s < samples; ++s)
+      if (weights[s] != 0.0) acc = acc + weights[s] * P[static_cast<long long>(s) * entries + e];
+    out[e] = acc;
+  }
+}
+
+// --- Test entry points (IsaKernels) -----------------------------------------------------------
+void test_elementary(const double* x, int count, double* log_x, double* sin_x, double* cos_x) {
+  for (int i = 0; i < count; i += W) {
+    vd v = splat(1.0);
+    for (int l = 0; l < W && i + l < count; ++l) v[l] = x[i + l];
+    vd s, c;
+    vsincos(v, s, c);
+    const vd lg = vlog(v);
+    for (int l = 0; l < W && i + l < count; ++l) {
+      log_x[i + l] = lg[l];
+      sin_x[i + l] = s[l];
+      cos_x[i + l] = c[l];
+    }
+  }
+}
+
+double test_dot(const double* a, const double* b, int count) {
+  vd va[kMaxDim], vb[kMaxDim];
+  for (int k = 0; k < count; ++k) {
+    va[k] = splat(a[k]);
+    vb[k] = splat(b[k]);
+  }
+  return eigen_dot(va, vb, count)[W - 1];
+}
+
+double test_matvec_row(const double* A, int rows, int cols, int i, const double* v) {
+  vd vv[kMaxDim];
+  for (int k = 0; k < cols; ++k) vv[k] = splat(v[k]);
+  return matvec_row(A, rows, cols, i, vv)[W - 1];
+}
+
+void test_philox(unsigned long long c0, unsigned long long c1, unsigned long long c2, unsigned long long c3,
+                 unsigned long long k0, unsigned long long k1, unsigned long long* words) {
+  vu lanes;
+  for (int l = 0; l < W; ++l) lanes[l] = c1 + static_cast<unsigned long long>(l);
+  const Block b = philox(splatu(c0), lanes, splatu(c2), splatu(c3), k0, k1);
+  for (int w = 0; w < 4; ++w)
+    for (int l = 0; l < W; ++l) words[w * W + l] = b.word[w][l];
+}
