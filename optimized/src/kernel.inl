@@ -36,7 +36,11 @@ inline void mulhilo(vu a, unsigned long long M, vu& hi, vu& lo) {
   const vu ll = vmul32(a, m_lo), lh = vmul32(a, m_hi), hl = vmul32(a_hi, m_lo), hh = vmul32(a_hi, m_hi);
   const vu cross = (ll >> 32) + (lh & low32) + hl;
   hi = hh + (lh >> 32) + (cross >> 32);
+#ifdef MPPI_JUMP_HAVE_MULLO64
+  lo = a * M;  // one vpmullq (AVX-512DQ) instead of a shift, a mask and an or
+#else
   lo = (cross << 32) | (ll & low32);
+#endif
 }
 
 struct Block {
@@ -62,6 +66,60 @@ inline Block philox(vu c0, vu c1, vu c2, vu c3, unsigned long long k0, unsigned 
   return {{c0, c1, c2, c3}};
 }
 
+inline void mulhilo_scalar(unsigned long long a, unsigned long long M, unsigned long long& hi, unsigned long long& lo) {
+  const unsigned __int128 product = static_cast<unsigned __int128>(a) * M;
+  hi = static_cast<unsigned long long>(product >> 64);
+  lo = static_cast<unsigned long long>(product);
+}
+
+// The same block for the counters {iteration, sample_l, step, block} of the W lanes, where only
+// the sample differs between lanes: the parts of rounds 1-3 that do not depend on the sample
+// are computed once, in scalar (4 of the 20 lane-parallel 128-bit products saved). With
+// `words` = 2 only words 0 and 1 are produced (they need half of round 10's products).
+inline Block philox_samples(unsigned long long iteration, vu sample, unsigned long long step,
+                            unsigned long long block, unsigned long long k0, unsigned long long k1, int words) {
+  unsigned long long hi0, lo0, hi1, lo1;
+  // Round 1: c0, c2, c3 are the same in every lane.
+  mulhilo_scalar(iteration, kPhiloxM0, hi0, lo0);
+  mulhilo_scalar(step, kPhiloxM1, hi1, lo1);
+  vu c0 = sample ^ (hi1 ^ k0);
+  unsigned long long c1 = lo1, c2 = hi0 ^ block ^ k1, c3 = lo0;
+  // Round 2: c1, c2, c3 uniform.
+  k0 += kPhiloxW0;
+  k1 += kPhiloxW1;
+  vu vhi0, vlo0;
+  mulhilo(c0, kPhiloxM0, vhi0, vlo0);
+  mulhilo_scalar(c2, kPhiloxM1, hi1, lo1);
+  const unsigned long long u0 = hi1 ^ c1 ^ k0, u1 = lo1;
+  vu v2 = vhi0 ^ c3 ^ k1, v3 = vlo0;
+  // Round 3: c0, c1 uniform.
+  k0 += kPhiloxW0;
+  k1 += kPhiloxW1;
+  mulhilo_scalar(u0, kPhiloxM0, hi0, lo0);
+  vu vhi1, vlo1;
+  mulhilo(v2, kPhiloxM1, vhi1, vlo1);
+  vu r0 = vhi1 ^ u1 ^ k0, r1 = vlo1, r2 = v3 ^ (hi0 ^ k1), r3 = splatu(lo0);
+  // Rounds 4-10 in full, round 10 in half when only words 0 and 1 are wanted.
+  for (int round = 3; round < 10; ++round) {
+    k0 += kPhiloxW0;
+    k1 += kPhiloxW1;
+    vu h0, l0, h1, l1;
+    mulhilo(r2, kPhiloxM1, h1, l1);
+    if (round == 9 && words <= 2) {
+      r0 = h1 ^ r1 ^ k0;
+      r1 = l1;
+      break;
+    }
+    mulhilo(r0, kPhiloxM0, h0, l0);
+    const vu n0 = h1 ^ r1 ^ k0, n2 = h0 ^ r3 ^ k1;
+    r0 = n0;
+    r1 = l1;
+    r2 = n2;
+    r3 = l0;
+  }
+  return {{r0, r1, r2, r3}};
+}
+
 // ((w >> 12) + 0.5) · 2⁻⁵², exactly as reference::uniform_from_word: the 52-bit integer is
 // made a double by the exponent trick (exact), then the same two exact operations.
 inline vd uniform_from_word(vu w) {
@@ -71,10 +129,11 @@ inline vd uniform_from_word(vu w) {
 }
 
 // The `count` standard normals of one key (reference::standard_normals): Box–Muller pairs.
-inline void standard_normals(vu iteration, vu sample, vu step, unsigned long long seed,
-                             unsigned long long purpose, int count, vd* z) {
+inline void standard_normals(unsigned long long iteration, vu sample, unsigned long long step,
+                             unsigned long long seed, unsigned long long purpose, int count, vd* z) {
   for (int block = 0; 4 * block < count; ++block) {
-    const Block w = philox(iteration, sample, step, splatu(static_cast<unsigned long long>(block)), seed, purpose);
+    const int words = count - 4 * block >= 3 ? 4 : 2;
+    const Block w = philox_samples(iteration, sample, step, static_cast<unsigned long long>(block), seed, purpose, words);
     for (int pair = 0; pair < 2; ++pair) {
       const int i = 4 * block + 2 * pair;
       if (i >= count) break;
@@ -276,7 +335,7 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
                    const KernelOutput& out, int first, int valid) {
   const int N = pr.horizon;
   const double nan = __builtin_nan("");
-  const vu iteration = splatu(pr.iteration);
+  const unsigned long long iteration = pr.iteration;
   vu sample;
   for (int l = 0; l < W; ++l) sample[l] = static_cast<unsigned long long>(first + l);
   vd x[kMaxDim];
@@ -289,66 +348,84 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
   const bool jumps = pr.jump_probability > 0;
   const vd nan_v = splat(nan);
 
-  for (int step = 0; step < N; ++step) {
-    // The reference stops a rollout whose state is no longer finite: costs NaN, record NaN.
-    vd finite_probe = splat(0.0);
-    for (int i = 0; i < n; ++i) finite_probe = finite_probe + (x[i] - x[i]);
-    alive = alive & (finite_probe == 0.0);
-
-    // Noise of the step (reference::draw_step_noise): ε = L z, the zero-one jump, ε_J = L_J z.
-    const vu step_counter = splatu(static_cast<unsigned long long>(step));
-    vd z[kMaxChannels], eps[kMaxChannels], mark[kMaxChannels];
-    standard_normals(iteration, sample, step_counter, pr.seed, 1 /*sampling_diffusion*/, p, z);
-    for (int i = 0; i < p; ++i) eps[i] = matvec_row(pr.diffusion_cholesky, p, p, i, z);
-    vm jump = splat(0.0) != 0.0;  // no lane
-    bool any_jump = false;
-    if (jumps) {
-      const Block timer = philox(iteration, sample, step_counter, splatu(0), pr.seed, 2 /*sampling_jump_time*/);
-      jump = uniform_from_word(timer.word[0]) < pr.jump_probability;
-      any_jump = any(jump);
+  // The horizon in chunks: first the noise of kChunk steps and everything that depends on the
+  // noise alone (η, the noise terms of q̃, δu) — independent steps the CPU can overlap — then
+  // the state's recursion through those steps.
+  constexpr int kChunk = 16;
+  struct NoiseOfStep {
+    vd eps[kMaxChannels], mark[kMaxChannels], eta[kMaxChannels], du[kMaxChannels];
+    vd cross, exploration;  // λ uᵀℬη/√Δt and ½λ(1 − 1/c) ηᵀΣ_D⁻¹η/Δt of Eq. (35)
+    vm jump;
+    bool any_jump;
+  };
+  NoiseOfStep chunk[kChunk];
+  for (int begin = 0; begin < N; begin += kChunk) {
+    const int steps = N - begin < kChunk ? N - begin : kChunk;
+    for (int j = 0; j < steps; ++j) {
+      NoiseOfStep& nz = chunk[j];
+      const int step = begin + j;
+      // Noise of the step (reference::draw_step_noise): ε = L z, the zero-one jump, ε_J = L_J z.
+      const unsigned long long step_counter = static_cast<unsigned long long>(step);
+      vd z[kMaxChannels];
+      standard_normals(iteration, sample, step_counter, pr.seed, 1 /*sampling_diffusion*/, p, z);
+      for (int i = 0; i < p; ++i) nz.eps[i] = matvec_row(pr.diffusion_cholesky, p, p, i, z);
+      nz.jump = splat(0.0) != 0.0;  // no lane
+      nz.any_jump = false;
+      if (jumps) {
+        const Block timer = philox_samples(iteration, sample, step_counter, 0, pr.seed, 2 /*sampling_jump_time*/, 1);
+        nz.jump = uniform_from_word(timer.word[0]) < pr.jump_probability;
+        nz.any_jump = any(nz.jump);
+      }
+      for (int i = 0; i < q; ++i) nz.mark[i] = splat(0.0);
+      if (nz.any_jump) {
+        standard_normals(iteration, sample, step_counter, pr.seed, 3 /*sampling_jump_mark*/, q, z);
+        for (int i = 0; i < q; ++i) nz.mark[i] = select(nz.jump, matvec_row(pr.mark_cholesky, q, q, i, z), splat(0.0));
+      }
+      // η: the noise of q̃ and δu (errata E13).
+      for (int i = 0; i < p; ++i) nz.eta[i] = nz.eps[i];
+      if (pr.combined_noise && nz.any_jump)
+        for (int i = 0; i < p; ++i)
+          nz.eta[i] = select(nz.jump, nz.eps[i] + matvec_row(pr.jump_channels, p, q, i, nz.mark) * pr.jump_factor, nz.eps[i]);
+      // The noise terms of q̃ (Eq. 35) and δu = 𝒢⁻¹ℬ η / √Δt, the perturbation both laws average.
+      vd u[kMaxChannels], B_eta[kMaxChannels], Sinv_eta[kMaxChannels];
+      for (int c = 0; c < m; ++c) u[c] = splat(pr.controls[step * m + c]);
+      for (int c = 0; c < m; ++c) B_eta[c] = matvec_row(pr.noise_metric, m, p, c, nz.eta);
+      for (int i = 0; i < p; ++i) Sinv_eta[i] = matvec_row(pr.sigma_d_inverse, p, p, i, nz.eta);
+      nz.cross = pr.lambda * eigen_dot(u, B_eta, m) / pr.sqrt_dt;
+      nz.exploration = pr.exploration_coefficient * eigen_dot(nz.eta, Sinv_eta, p) / pr.dt;
+      for (int c = 0; c < m; ++c) nz.du[c] = matvec_row(pr.perturbation_map, m, p, c, nz.eta) / pr.sqrt_dt;
     }
-    for (int i = 0; i < q; ++i) mark[i] = splat(0.0);
-    if (any_jump) {
-      standard_normals(iteration, sample, step_counter, pr.seed, 3 /*sampling_jump_mark*/, q, z);
-      for (int i = 0; i < q; ++i) mark[i] = select(jump, matvec_row(pr.mark_cholesky, q, q, i, z), splat(0.0));
-    }
-    // η: the noise of q̃ and δu (errata E13).
-    vd eta[kMaxChannels];
-    for (int i = 0; i < p; ++i) eta[i] = eps[i];
-    if (pr.combined_noise && any_jump)
-      for (int i = 0; i < p; ++i)
-        eta[i] = select(jump, eps[i] + matvec_row(pr.jump_channels, p, q, i, mark) * pr.jump_factor, eps[i]);
+    for (int j = 0; j < steps; ++j) {
+      const NoiseOfStep& nz = chunk[j];
+      const int step = begin + j;
+      // The reference stops a rollout whose state is no longer finite: costs NaN, record NaN.
+      vd finite_probe = splat(0.0);
+      for (int i = 0; i < n; ++i) finite_probe = finite_probe + (x[i] - x[i]);
+      alive = alive & (finite_probe == 0.0);
 
-    // Costs: S += q Δt, S̃ += q̃ Δt with q̃ of Eq. (35).
-    typename Model::Cache cache;
-    model.prepare(x, cache);
-    const vd state_cost = model.state_cost(x, cache);
-    vd u[kMaxChannels], B_eta[kMaxChannels], Sinv_eta[kMaxChannels];
-    for (int c = 0; c < m; ++c) u[c] = splat(pr.controls[step * m + c]);
-    for (int c = 0; c < m; ++c) B_eta[c] = matvec_row(pr.noise_metric, m, p, c, eta);
-    for (int i = 0; i < p; ++i) Sinv_eta[i] = matvec_row(pr.sigma_d_inverse, p, p, i, eta);
-    const vd cross = pr.lambda * eigen_dot(u, B_eta, m) / pr.sqrt_dt;
-    const vd exploration = pr.exploration_coefficient * eigen_dot(eta, Sinv_eta, p) / pr.dt;
-    S = S + state_cost * pr.dt;
-    S_tilde = S_tilde + (((state_cost + pr.control_cost[step]) + cross) + exploration) * pr.dt;
+      // Costs: S += q Δt, S̃ += q̃ Δt with q̃ of Eq. (35).
+      typename Model::Cache cache;
+      model.prepare(x, cache);
+      const vd state_cost = model.state_cost(x, cache);
+      S = S + state_cost * pr.dt;
+      S_tilde = S_tilde + (((state_cost + pr.control_cost[step]) + nz.cross) + nz.exploration) * pr.dt;
+      for (int c = 0; c < m; ++c) {
+        const vd du = select(alive, nz.du[c], nan_v);
+        for (int l = 0; l < valid; ++l)
+          out.perturbation[static_cast<long long>(first + l) * m * N + step * m + c] = du[l];
+      }
+      if (record) {
+        for (int i = 0; i < p; ++i) store_lanes(select(alive, nz.eta[i], nan_v), out.noise, step * p + i, valid, first);
+        for (int i = 0; i < q; ++i) store_lanes(select(alive, nz.mark[i], nan_v), out.marks, step * q + i, valid, first);
+        for (int l = 0; l < valid; ++l) out.jumps[first + l][step] = (alive[l] && nz.jump[l]) ? 1 : 0;
+      }
 
-    // δu = 𝒢⁻¹ℬ η / √Δt, the perturbation both laws average.
-    for (int c = 0; c < m; ++c) {
-      const vd du = select(alive, matvec_row(pr.perturbation_map, m, p, c, eta) / pr.sqrt_dt, nan_v);
-      for (int l = 0; l < valid; ++l)
-        out.perturbation[static_cast<long long>(first + l) * m * N + step * m + c] = du[l];
+      // Euler–Maruyama step with the zero-one jump.
+      const StepInputs in{pr.controls + step * m, nz.eps, nz.mark, nz.jump, nz.any_jump, pr.dt, pr.sqrt_dt, pr.jump_scale};
+      model.step(x, in, cache);
+      if (record)
+        for (int i = 0; i < n; ++i) store_lanes(select(alive, x[i], nan_v), out.states, (step + 1) * n + i, valid, first);
     }
-    if (record) {
-      for (int i = 0; i < p; ++i) store_lanes(select(alive, eta[i], nan_v), out.noise, step * p + i, valid, first);
-      for (int i = 0; i < q; ++i) store_lanes(select(alive, mark[i], nan_v), out.marks, step * q + i, valid, first);
-      for (int l = 0; l < valid; ++l) out.jumps[first + l][step] = (alive[l] && jump[l]) ? 1 : 0;
-    }
-
-    // Euler–Maruyama step with the zero-one jump.
-    const StepInputs in{pr.controls + step * m, eps, mark, jump, any_jump, pr.dt, pr.sqrt_dt, pr.jump_scale};
-    model.step(x, in, cache);
-    if (record)
-      for (int i = 0; i < n; ++i) store_lanes(select(alive, x[i], nan_v), out.states, (step + 1) * n + i, valid, first);
   }
   const vd phi = model.terminal_cost(x);
   S = select(alive, S + phi, nan_v);
@@ -435,10 +512,11 @@ double test_matvec_row(const double* A, int rows, int cols, int i, const double*
 }
 
 void test_philox(unsigned long long c0, unsigned long long c1, unsigned long long c2, unsigned long long c3,
-                 unsigned long long k0, unsigned long long k1, unsigned long long* words) {
+                 unsigned long long k0, unsigned long long k1, int variant, unsigned long long* words) {
   vu lanes;
   for (int l = 0; l < W; ++l) lanes[l] = c1 + static_cast<unsigned long long>(l);
-  const Block b = philox(splatu(c0), lanes, splatu(c2), splatu(c3), k0, k1);
+  const Block b = variant == 0 ? philox(splatu(c0), lanes, splatu(c2), splatu(c3), k0, k1)
+                               : philox_samples(c0, lanes, c2, c3, k0, k1, variant);
   for (int w = 0; w < 4; ++w)
     for (int l = 0; l < W; ++l) words[w * W + l] = b.word[w][l];
 }

@@ -173,7 +173,7 @@ void check_sizes(const Optimizer::State& st, const ControlSequence& controls) {
     throw InvalidSetting("controls", "must be " + std::to_string(st.m) + " x horizon (" + std::to_string(st.N) + ")");
 }
 void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& controls, std::uint64_t k,
-                  bool record_samples);
+                  bool record_samples, const UpdateLaw* law);
 void update(Optimizer::State& st, UpdateLaw law, double step_size, const ControlSequence& controls);
 }  // namespace
 
@@ -191,7 +191,7 @@ const IterationResult& Optimizer::iterate(UpdateLaw law, double step_size, const
     if (!record_samples) st.result.samples.clear();
     return st.result;
   }
-  run_rollouts(st, x, controls, k, record_samples);
+  run_rollouts(st, x, controls, k, record_samples, &law);
   update(st, law, step_size, controls);
   return st.result;
 }
@@ -201,15 +201,16 @@ std::vector<SampleRollout> Optimizer::sample_rollouts(const Vector& x, const Con
   State& st = *state_;
   if (!st.batched) return parallel_reference_rollouts(st.system, st.sampler, x, controls, k);
   check_sizes(st, controls);
-  run_rollouts(st, x, controls, k, true);
+  run_rollouts(st, x, controls, k, true, nullptr);
   return std::move(st.result.samples);
 }
 
 namespace {
 
-// Algorithm 1's sampling loop: the batched kernel over blocks of samples, in parallel.
+// Algorithm 1's sampling loop (the batched kernel over blocks of samples, in parallel) and,
+// given a law, the weights and the weighted mean of the perturbations.
 void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& controls, std::uint64_t k,
-                  bool record_samples) {
+                  bool record_samples, const UpdateLaw* law) {
   if (x.size() != st.problem.n) throw InvalidSetting("initial_state", "has the wrong dimension");
 
   // ½ λ u_iᵀ𝒢u_i: the same for every sample, computed as the reference computes it.
@@ -250,56 +251,64 @@ void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& 
     st.result.samples.clear();
   }
 
-  // Rollouts: OpenMP over blocks of samples (a block of lanes is the unit of work).
+  // Rollouts: OpenMP over blocks of samples (a block of lanes is the unit of work); then, in
+  // the same parallel region (one fork and join per iteration), the weights (serial, the
+  // reference's function, O(M)) and Σ_s w_s δu^s with the (step, control) entries split over
+  // the threads, each entry summed in sample order: the numbers do not depend on the split.
   const detail::IsaKernels& kernels = detail::active_kernels();
   const int block = kernels.lanes * 4;
   const int blocks = (st.M + block - 1) / block;
-  const auto rollout_block = [&](int b) { kernels.rollouts(pr, out, b * block, std::min(block, st.M - b * block)); };
-  // One thread: no parallel region (libgomp allocates a team for every one-thread region).
-  if (omp_get_max_threads() == 1 || blocks == 1) {
-    for (int b = 0; b < blocks; ++b) rollout_block(b);
-  } else {
-#pragma omp parallel for schedule(static)
-    for (int b = 0; b < blocks; ++b) rollout_block(b);
-  }
-
-  if (record_samples) {
-    const Eigen::Index entries = static_cast<Eigen::Index>(st.m) * st.N;
-    for (int s = 0; s < st.M; ++s) {
-      SampleRollout& r = st.result.samples[static_cast<std::size_t>(s)];
-      r.perturbation = Eigen::Map<const Matrix>(st.perturbation.data() + s * entries, st.m, st.N);
-      r.state_cost = st.state_cost[s];
-      r.importance_cost = st.importance_cost[s];
-    }
-  }
-
-}
-
-// Algorithm 1's update loop: weights, the weighted mean of the perturbations, the law, the limits.
-void update(Optimizer::State& st, UpdateLaw law, double step_size, const ControlSequence& controls) {
-  const detail::IsaKernels& kernels = detail::active_kernels();
-  // Eq. (37): the weights of the law's cost, serial, the reference's function (O(M)).
-  st.costs = law == UpdateLaw::importance_sampling ? st.importance_cost : st.state_cost;
-  reference::importance_weights(st.costs, st.sampler.settings.lambda, st.result.weights);
-
-  // Σ_s w_s δu^s: entries split over threads, each entry summed in sample order.
   const int entries = st.m * st.N;
-  const int lanes = kernels.lanes;
-  const int threads_used = std::max(1, std::min(omp_get_max_threads(), entries / (4 * lanes) + 1));
-  const auto sum_range = [&](int t) {
-    const int per = (entries / threads_used / lanes + 1) * lanes;
+  const auto rollout_block = [&](int b) { kernels.rollouts(pr, out, b * block, std::min(block, st.M - b * block)); };
+  std::exception_ptr failure;
+  const auto weigh = [&] {
+    if (!law) return;
+    try {
+      // Eq. (37): the weights of the law's cost.
+      st.costs = *law == UpdateLaw::importance_sampling ? st.importance_cost : st.state_cost;
+      reference::importance_weights(st.costs, st.sampler.settings.lambda, st.result.weights);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  };
+  const auto sum_range = [&](int t, int threads) {
+    if (!law || failure) return;
+    const int per = ((entries + threads - 1) / threads + kernels.lanes - 1) / kernels.lanes * kernels.lanes;
     const int begin = std::min(entries, t * per), end = std::min(entries, begin + per);
     if (begin < end)
       kernels.weighted_sum(st.result.weights.weights.data(), st.perturbation.data(), st.M, entries, begin, end,
                            st.mean.data());
   };
-  if (threads_used == 1) {
-    sum_range(0);
+  // One thread: no parallel region (libgomp allocates a team for every one-thread region).
+  if (omp_get_max_threads() == 1 || blocks == 1) {
+    for (int b = 0; b < blocks; ++b) rollout_block(b);
+    weigh();
+    sum_range(0, 1);
   } else {
-#pragma omp parallel for schedule(static) num_threads(threads_used)
-    for (int t = 0; t < threads_used; ++t) sum_range(t);
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+      for (int b = 0; b < blocks; ++b) rollout_block(b);
+#pragma omp single
+      weigh();
+      sum_range(omp_get_thread_num(), omp_get_num_threads());
+    }
   }
+  if (failure) std::rethrow_exception(failure);
 
+  if (record_samples) {
+    const Eigen::Index record_entries = static_cast<Eigen::Index>(st.m) * st.N;
+    for (int s = 0; s < st.M; ++s) {
+      SampleRollout& r = st.result.samples[static_cast<std::size_t>(s)];
+      r.perturbation = Eigen::Map<const Matrix>(st.perturbation.data() + s * record_entries, st.m, st.N);
+      r.state_cost = st.state_cost[s];
+      r.importance_cost = st.importance_cost[s];
+    }
+  }
+}
+
+// Algorithm 1's update loop after the weighted mean: the law and the limits.
+void update(Optimizer::State& st, UpdateLaw law, double step_size, const ControlSequence& controls) {
   // Eq. (36) or (49), then the limits, as reference::update_from_rollouts.
   if (law == UpdateLaw::importance_sampling)
     st.updated.noalias() = controls + st.mean;

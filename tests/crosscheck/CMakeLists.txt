@@ -5,6 +5,7 @@ set(MPPI_JUMP_CROSSCHECKS
   noise_streams   # cross-check 2: `sample` against our own Philox4x64-10 and transforms
   update_trace    # cross-check 1: `update --trace`: rollouts, S, S~, weights, update
   simulate        # cross-check 3: `simulate` with noise off and on
+  golden_trace    # cross-check 4: `update --trace` byte for byte, every implementation and ISA
 )
 foreach(name ${MPPI_JUMP_CROSSCHECKS})
   add_test(NAME crosscheck.${name}

@@ -12,6 +12,7 @@ add_executable(statistical_tests
   test_convergence.cpp
   test_importance_estimator.cpp
 )
-target_link_libraries(statistical_tests PRIVATE mppi_jump::test_support mppi_jump::reference GTest::gtest_main)
+target_link_libraries(statistical_tests PRIVATE mppi_jump::test_support mppi_jump::reference mppi_jump::optimized
+                      GTest::gtest_main)
 target_compile_options(statistical_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(statistical_tests PROPERTIES LABELS statistical DISCOVERY_TIMEOUT 60)

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump_test/fixtures.hpp"
 #include "mppi_jump_test/statistical_test.hpp"
 
@@ -74,10 +75,8 @@ TestResult lag_pair_test(const std::vector<char>& x, long long lag) {
   return table.test();
 }
 
-// The checks of one scenario on draws from `source` (possibly faulty).
-void check_noise(const Scenario& s, const NoiseSource& source, Checks& checks,
-                 const NoiseFault& fault = {}) {
-  const NoiseDraws d = draw_noise(source, /*iteration=*/7, s.samples, s.steps, s.kept_diffusion, fault);
+// The checks of one scenario on its draws.
+void check_draws(const Scenario& s, const NoiseDraws& d, Checks& checks) {
   const double p = s.nu_dt;  // intended ν Δt
   const long long n = static_cast<long long>(s.samples) * s.steps;
   const Matrix cov_d = s.exploration * sigma_d_of_dim(s.p);
@@ -170,6 +169,57 @@ void check_noise(const Scenario& s, const NoiseSource& source, Checks& checks,
   checks.check("diffusion: Mahalanobis KS", mahalanobis_ks_test(d.diffusion, cov_d));
 }
 
+// The checks of one scenario on draws from `source` (possibly faulty).
+void check_noise(const Scenario& s, const NoiseSource& source, Checks& checks, const NoiseFault& fault = {}) {
+  check_draws(s, draw_noise(source, /*iteration=*/7, s.samples, s.steps, s.kept_diffusion, fault), checks);
+}
+
+// The same streams as the optimized kernel draws them: the records of optimized::sample_rollouts
+// (S samples of T steps, iteration 7) on the carrier, with the Brownian importance noise so
+// that the recorded noise is ε itself.
+NoiseDraws draw_noise_optimized(const Scenario& s, std::uint64_t seed) {
+  const LinearSystem carrier = noise_carrier(s.p, s.q);
+  reference::Sampler sampler = make_scenario_sampler(s, seed);
+  sampler.settings.samples = s.samples;
+  sampler.settings.horizon = s.steps;
+  sampler.settings.importance_noise = ImportanceNoise::brownian;
+  const auto rollouts = optimized::sample_rollouts(carrier, sampler, Vector::Zero(s.p),
+                                                   Matrix::Zero(s.p, s.steps), /*iteration=*/7);
+  NoiseDraws d;
+  d.samples = s.samples;
+  d.steps = s.steps;
+  const long long kept = std::min<long long>(s.kept_diffusion, static_cast<long long>(s.samples) * s.steps);
+  d.diffusion.resize(s.p, kept);
+  d.jumps.assign(static_cast<std::size_t>(s.samples) * s.steps, 0);
+  std::vector<Vector> jd, mk;
+  long long index = 0;
+  for (const SampleRollout& r : rollouts)
+    for (int t = 0; t < s.steps; ++t, ++index) {
+      if (index < kept) d.diffusion.col(index) = r.noise.col(t);
+      if (r.jumps[static_cast<std::size_t>(t)]) {
+        d.jumps[static_cast<std::size_t>(index)] = 1;
+        jd.push_back(r.noise.col(t));
+        mk.push_back(r.marks.col(t));
+      } else if (!r.marks.col(t).isZero(0.0)) {
+        d.nonjump_marks_zero = false;
+      }
+    }
+  d.jump_count = static_cast<long long>(jd.size());
+  d.jump_diffusion.resize(s.p, d.jump_count);
+  d.marks.resize(s.q, d.jump_count);
+  for (long long j = 0; j < d.jump_count; ++j) {
+    d.jump_diffusion.col(j) = jd[static_cast<std::size_t>(j)];
+    d.marks.col(j) = mk[static_cast<std::size_t>(j)];
+  }
+  return d;
+}
+
+void run_optimized_scenario(const Scenario& s, std::uint64_t fixed_seed) {
+  run_statistical_test(std::string("JumpNoiseOptimized.") + s.name,
+                       StatisticalBudget{kCheckAlpha, checks_of(s), 0}, fixed_seed,
+                       [&](std::uint64_t seed, Checks& checks) { check_draws(s, draw_noise_optimized(s, seed), checks); });
+}
+
 void run_scenario(const Scenario& s, std::uint64_t fixed_seed) {
   run_statistical_test(std::string("JumpNoise.") + s.name,
                        StatisticalBudget{kCheckAlpha, checks_of(s), 0}, fixed_seed,
@@ -197,6 +247,11 @@ TEST(JumpNoise, RareJumps) { run_scenario(kRare, 1002); }
 TEST(JumpNoise, OnePercent) { run_scenario(kOnePercent, 1003); }
 TEST(JumpNoise, TenPercent) { run_scenario(kTenPercent, 1004); }
 TEST(JumpNoise, NearLimit) { run_scenario(kNearLimit, 1005); }
+
+// The optimized kernel's own streams (the cross-check suite proves them bit-identical to the
+// reference's; these check them against the laws directly, with their own seeds).
+TEST(JumpNoiseOptimized, OnePercent) { run_optimized_scenario(kOnePercent, 1013); }
+TEST(JumpNoiseOptimized, NearLimit) { run_optimized_scenario(kNearLimit, 1015); }
 
 TEST(JumpNoise, CovariancesArePositiveDefinite) {
   for (int d = 1; d <= 3; ++d) {

@@ -5,6 +5,8 @@
 {"JumpNoise.OnePercent", 20, 5e-9},
 {"JumpNoise.TenPercent", 19, 5e-9},
 {"JumpNoise.NearLimit", 19, 5e-9},
+{"JumpNoiseOptimized.OnePercent", 20, 5e-9},
+{"JumpNoiseOptimized.NearLimit", 19, 5e-9},
 {"RolloutJumps.Algorithm1Scaling", 9, 5e-9},
 {"RolloutJumps.SdeScaling", 9, 5e-9},
 {"ZeroOneLaw.AgainstCompoundPoisson", 7, 5e-9},
