@@ -1,7 +1,8 @@
 # The command-line program.
-add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp)
+add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp)
 target_include_directories(mppi_jump_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mppi_jump_app PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json)
+target_link_libraries(mppi_jump_app PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json
+                      Boost::headers)
 # What `bench` reports as the build's flags.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type}} -ffp-contract=off" _flags)

@@ -22,6 +22,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 #include "output.hpp"
+#include "statistics.hpp"
 
 using namespace mppi_jump;
 using namespace mppi_jump::app;
@@ -274,23 +275,6 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   return e.aborted ? 1 : 0;
 }
 
-// Exact two-sided McNemar test on the discordant pairs (b: only new succeeded, c: only old).
-double mcnemar_p_value(int b, int c) {
-  const int n = b + c;
-  if (n == 0) return 1.0;
-  const boost::math::binomial_distribution<double> binomial(n, 0.5);
-  return std::min(1.0, 2.0 * boost::math::cdf(binomial, std::min(b, c)));
-}
-
-// The Wilson score interval at 95 %.
-std::pair<double, double> wilson_interval(int successes, int trials) {
-  if (trials == 0) return {0.0, 1.0};
-  const double z = 1.959963984540054, n = trials, p = successes / n;
-  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
-  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 int command_compare(const SettingFlags& f, int trials, const std::string& results_path,
                     bool as_json, bool progress) {
   if (trials < 1) throw InvalidSetting("trials", "must be >= 1 (got " + std::to_string(trials) + ")");
@@ -501,9 +485,9 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
                                                              : optimized::optimize_control_sequence)(
       *system, sampler, settings.law, settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
   const auto& d = r.weights.diagnostics;
-  Vector costs(static_cast<Eigen::Index>(r.samples.size()));
+  Vector importance_costs(static_cast<Eigen::Index>(r.samples.size()));
   for (std::size_t m = 0; m < r.samples.size(); ++m)
-    costs[static_cast<Eigen::Index>(m)] = reference::law_cost(r.samples[m], settings.law);
+    importance_costs[static_cast<Eigen::Index>(m)] = r.samples[m].importance_cost;
   if (!trace.empty())
     write_file_atomically(trace, [&](std::ostream& out) {
       json samples = json::array();
@@ -525,9 +509,11 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
                 {"controls_after", matrix_json(r.controls.transpose())},
                 {"diagnostics", {{"nonfinite_costs", d.nonfinite_costs}, {"infinite_costs", d.infinite_costs},
                                  {"min_cost", d.min_cost}, {"effective_sample_size", d.effective_sample_size},
-                                 // Eq. (5) from the weighted costs: the free energy itself when u = 0
-                                 // and c = 1 (then S̃ = S and the samples are drawn under P).
-                                 {"free_energy_estimate", reference::free_energy(costs, c.lambda)}}},
+                                 // Eq. (5) by importance sampling from S̃ (either law: F is a
+                                 // property of the state, not of the update), with E3's c^{p/2}.
+                                 {"free_energy_estimate",
+                                  reference::importance_sampled_free_energy(importance_costs, c.lambda, c.exploration,
+                                                                            c.horizon, system->diffusion_dim())}}},
                 {"samples", samples}};
       out << j.dump() << '\n';
     });

@@ -20,6 +20,7 @@ set(PROOF_SYMBOLIC
   eq44_49_gradient_update_E10
   e06_jump_scaling_algorithm1
   e15_cross_term_spread
+  e04_accumulation_without_dt
 )
 foreach(proof IN LISTS PROOF_SYMBOLIC)
   add_test(NAME proof.symbolic.${proof}

@@ -372,8 +372,8 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
       nz.jump = splat(0.0) != 0.0;  // no lane
       nz.any_jump = false;
       if (jumps) {
-        const Block timer = philox_samples(iteration, sample, step_counter, 0, pr.seed, 2 /*sampling_jump_time*/, 1);
-        nz.jump = uniform_from_word(timer.word[0]) < pr.jump_probability;
+        const vu timer_word = philox_samples(iteration, sample, step_counter, 0, pr.seed, 2 /*sampling_jump_time*/, 1).word[0];
+        nz.jump = uniform_from_word(timer_word) < pr.jump_probability;
         nz.any_jump = any(nz.jump);
       }
       for (int i = 0; i < q; ++i) nz.mark[i] = splat(0.0);

@@ -59,6 +59,14 @@ double free_energy(const Vector& costs, double lambda) {
   return w.diagnostics.min_cost / lambda - elementary::log(sum / static_cast<double>(costs.size()));
 }
 
+// Eq. (5) by importance sampling under Q, with the c^{p/2} per step that q̃ leaves out (E3)
+double importance_sampled_free_energy(const Vector& importance_costs, double lambda, double exploration,
+                                      int horizon, Eigen::Index diffusion_dim) {
+  require_positive("exploration", exploration);
+  return free_energy(importance_costs, lambda) -
+         0.5 * static_cast<double>(horizon) * static_cast<double>(diffusion_dim) * std::log(exploration);
+}
+
 // Eq. (37): Σ_m w_m δu^m
 ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
                                       const Vector& weights) {

@@ -184,10 +184,42 @@ TEST(ReferenceVsOptimized, ShippedSystemsHaveTheBatchedKernel) {
   EXPECT_EQ(optimized::available_instruction_sets().back(), "sse2");
 }
 
+// Parameters away from 1 and 0, so that no factor of the model's expressions is exact by
+// accident (with m_p = 1, (m_p s) s = m_p (s s) and a wrong order would go unseen).
+CartPole unusual_cartpole() {
+  CartPoleParameters p;
+  p.cart_mass = 1.3;
+  p.pole_mass = 0.7;
+  p.pole_length = 0.9;
+  p.gravity = 9.7;
+  p.weight_position = 1.7;
+  p.weight_velocity = 0.6;
+  p.weight_angle = 300.0;
+  p.weight_angular_velocity = 1.1;
+  p.terminal_weight = 2.5;
+  return CartPole(p);
+}
+
+Quadrotor unusual_quadrotor() {
+  QuadrotorParameters p;
+  p.mass = 1.4;
+  p.time_constant = 0.3;
+  p.gravity = 9.7;
+  p.target = {3.0, -2.0, 1.5};
+  p.weight_position = 300.0;
+  p.weight_velocity = 120.0;
+  p.weight_attitude = 13.0;
+  p.weight_rate = 4.0;
+  p.floor_penalty = 5e3;
+  p.terminal_weight = 3.0;
+  p.start = {0.5, -0.3, 0.05};  // near the floor: some samples cross z = 0
+  return Quadrotor(p);
+}
+
 // Every setting that changes the kernel's path, on every shipped system.
 TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
-  const CartPole cartpole;
-  const Quadrotor quadrotor;
+  const CartPole cartpole = unusual_cartpole();
+  const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
   const LinearSystem wide = wide_linear_system();
   const std::vector<std::pair<const System*, double>> systems = {
@@ -235,7 +267,7 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
 }
 
 TEST(ReferenceVsOptimized, ManySamplesNotAMultipleOfTheLanes) {
-  const CartPole cartpole;
+  const CartPole cartpole;  // the program's defaults
   const Quadrotor quadrotor;
   expect_same_everything(Case{"cartpole M 1001", &cartpole, settings_for(cartpole, 1001, 30, 0.02),
                               cartpole.default_initial_state(), wavy_controls(cartpole, 30)});
@@ -264,9 +296,36 @@ TEST(ReferenceVsOptimized, DivergingRollouts) {
   });
 }
 
+// Some samples diverge (a huge jump sends the pole's rate to ~1e145, its square overflows a
+// few steps later), the others do not: weights count the NaN costs, the update skips them.
+TEST(ReferenceVsOptimized, PartlyDivergingRolloutsAndTheirUpdate) {
+  const CartPole cartpole = unusual_cartpole();
+  SamplerSettings s = settings_for(cartpole, 37, 20, 0.02);
+  s.sigma_j = Matrix::Constant(1, 1, 1e290);
+  s.jump_scaling = JumpScaling::sde;
+  s.jump_rate = 2.5;
+  const reference::Sampler sampler = reference::make_sampler(cartpole, s);
+  const Vector x = cartpole.default_initial_state();
+  const ControlSequence U = wavy_controls(cartpole, 20);
+  const auto expected = reference::sample_rollouts(cartpole, sampler, x, U, 4);
+  int nan_costs = 0;
+  for (const auto& r : expected) nan_costs += std::isnan(r.importance_cost);
+  ASSERT_GT(nan_costs, 0);  // the case is what it claims: some diverge,
+  ASSERT_LT(nan_costs, 37);  // and some do not
+  for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+    const IterationResult want = reference::optimize_control_sequence(cartpole, sampler, law, 0.6, x, U, 4);
+    ASSERT_EQ(want.weights.diagnostics.nonfinite_costs + want.weights.diagnostics.infinite_costs, nan_costs);
+    for_every_kernel({1, 2}, [&] {
+      EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(cartpole, sampler, x, U, 4), expected));
+      optimized::Optimizer optimizer(cartpole, sampler);
+      EXPECT_TRUE(same_iteration(optimizer.iterate(law, 0.6, x, U, 4), want));
+    });
+  }
+}
+
 TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
-  const CartPole cartpole;
-  const Quadrotor quadrotor;
+  const CartPole cartpole = unusual_cartpole();
+  const Quadrotor quadrotor = unusual_quadrotor();
   for (const System* system : {static_cast<const System*>(&cartpole), static_cast<const System*>(&quadrotor)}) {
     MpcSettings s;
     const double dt = system == &cartpole ? 0.02 : 0.01;
@@ -301,7 +360,7 @@ TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
 
 // Generated settings: random sizes, rates, covariances, exploration, scalings and keys.
 RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedCartPoleAndLinearSettings, ()) {
-  const CartPole cartpole;
+  const CartPole cartpole = unusual_cartpole();
   const LinearSystem linear = general_linear_system();
   const bool use_cartpole = *rc::gen::arbitrary<bool>();
   const System& system = use_cartpole ? static_cast<const System&>(cartpole) : linear;

@@ -15,3 +15,9 @@ target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE MPPI_JUMP_BINARY="$<TARGET_FILE:mppi-jump>")
 add_dependencies(cli_tests mppi-jump)
 gtest_discover_tests(cli_tests PROPERTIES LABELS unit)
+
+# The statistics `compare` prints (app/statistics.cpp), against known values and exact sums.
+add_executable(compare_statistics_tests test_compare_statistics.cpp)
+target_link_libraries(compare_statistics_tests PRIVATE mppi_jump_app rapidcheck rapidcheck_gtest GTest::gtest_main)
+gtest_discover_tests(compare_statistics_tests PROPERTIES LABELS unit
+                     ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=300 verbose_progress=0")

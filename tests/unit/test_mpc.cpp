@@ -280,3 +280,46 @@ TEST(SampleRollout, DivergedRolloutsAreReportedNotAveraged) {
     EXPECT_NE(std::string(e.what()).find("no sampled cost is finite"), std::string::npos) << e.what();
   }
 }
+
+// Errata E17: the stochastic-gradient law weighs by J = S (no control cost), the
+// information-theoretic law by S̃; recomputed here from the samples, not through law_cost.
+TEST(UpdateLaws, SgWeighsByTheStateCostAndIsByTheImportanceCost) {
+  const CartPole cp;
+  const Sampler sampler = make_sampler(cp, cartpole_sampler(40, 12));
+  const Vector x = (Vector(4) << 0.0, 0.1, 0.5, 0.0).finished();
+  const ControlSequence u = Matrix::Constant(1, 12, 1.5);
+  for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+    const IterationResult r = optimize_control_sequence(cp, sampler, law, 0.7, x, u, 3);
+    Vector S(40), S_tilde(40);
+    for (int m = 0; m < 40; ++m) {
+      S[m] = r.samples[static_cast<std::size_t>(m)].state_cost;
+      S_tilde[m] = r.samples[static_cast<std::size_t>(m)].importance_cost;
+    }
+    const Vector expected = importance_weights(law == UpdateLaw::stochastic_gradient ? S : S_tilde, 2.0).weights;
+    const Vector other = importance_weights(law == UpdateLaw::stochastic_gradient ? S_tilde : S, 2.0).weights;
+    EXPECT_EQ(r.weights.weights, expected);
+    EXPECT_GT((r.weights.weights - other).cwiseAbs().maxCoeff(), 1e-6);  // the two really differ here
+  }
+}
+
+// Errata E17: αᵏ is indexed by the global iteration k = t·iterations + it of the episode (it
+// does not restart at each control step); observed from outside through run_episode_with.
+TEST(RunEpisode, StepSizeFollowsTheScheduleOverTheGlobalIteration) {
+  const CartPole cp;
+  MpcSettings s = cartpole_mpc(4);
+  s.law = UpdateLaw::stochastic_gradient;
+  s.iterations_per_step = 3;
+  s.step_size = {0.9, 0.8, 2.0};
+  std::vector<std::pair<std::uint64_t, double>> calls;
+  const IterationFunction recording = [&](const System& system, const Sampler& sampler, UpdateLaw law, double step,
+                                          const Vector& x, const ControlSequence& U, std::uint64_t k) {
+    calls.emplace_back(k, step);
+    return optimize_control_sequence(system, sampler, law, step, x, U, k);
+  };
+  run_episode_with(recording, cp, s, {}, nullptr, {});
+  ASSERT_EQ(calls.size(), 12u);
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].first, i);  // k = t·3 + it, in order
+    EXPECT_DOUBLE_EQ(calls[i].second, 0.9 / std::pow(1.0 + static_cast<double>(i) / 2.0, 0.8));
+  }
+}

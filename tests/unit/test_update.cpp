@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "mppi_jump/linear.hpp"
+#include "mppi_jump/rollout.hpp"
 #include "mppi_jump/update.hpp"
 #include "mppi_jump/validation.hpp"
 
@@ -88,6 +90,42 @@ TEST(StepSizeSchedule, ConstantAndRobbinsMonro) {
   EXPECT_DOUBLE_EQ(rm.at(0), 1.0);
   EXPECT_DOUBLE_EQ(rm.at(10), 0.5);
   EXPECT_DOUBLE_EQ(rm.at(90), 0.1);
+}
+
+// A system whose cost is zero has F = −log E_P[e⁰] = 0 exactly. Sampled under Q with c = 2 and
+// u ≠ 0, the importance-sampling estimate from S̃ must converge to 0; without E3's constant
+// c^{p/2} per step it converges to N (p/2) log c instead (issue 10's finding: 5 log 2 for N = 10).
+// M = 20000: the estimate's standard deviation is ≈ 0.006 (the per-sample weight has variance
+// ≈ 0.07 against a mean ≈ 0.35), so the tolerance 0.06 is ten of them (fixed seed; a failure by
+// chance has probability < 10⁻²²).
+TEST(FreeEnergy, ImportanceSampledWithExplorationIsUnbiased) {
+  LinearSystemMatrices m;
+  m.A = Matrix::Zero(1, 1);
+  m.G = m.B = m.H = Matrix::Identity(1, 1);
+  m.Q = m.Q_final = Matrix::Zero(1, 1);
+  m.x0 = Vector::Zero(1);
+  const LinearSystem system(m);
+  SamplerSettings s;
+  s.samples = 20000;
+  s.horizon = 3;
+  s.dt = 0.1;
+  s.lambda = 1.5;
+  s.exploration = 2.0;
+  s.sigma_d = Matrix::Constant(1, 1, 0.4);
+  s.sigma_j = Matrix::Constant(1, 1, 1.0);
+  s.sample_jumps = false;
+  s.seed = 31;
+  const Sampler sampler = make_sampler(system, s);
+  const ControlSequence U = Matrix::Constant(1, 3, 0.2);
+  const auto rollouts = sample_rollouts(system, sampler, m.x0, U, 0);
+  Vector importance(s.samples);
+  for (int i = 0; i < s.samples; ++i) importance[i] = rollouts[static_cast<std::size_t>(i)].importance_cost;
+  const double estimate = importance_sampled_free_energy(importance, s.lambda, s.exploration, s.horizon, 1);
+  EXPECT_NEAR(estimate, 0.0, 0.06);
+  // The uncorrected estimate is off by N (p/2) log c = 1.5 log 2 ≈ 1.04: the test can fail.
+  EXPECT_NEAR(free_energy(importance, s.lambda) - estimate, 1.5 * std::log(2.0), 1e-12);
+  EXPECT_GT(std::abs(free_energy(importance, s.lambda)), 0.9);
+  EXPECT_THROW(importance_sampled_free_energy(importance, s.lambda, 0.0, s.horizon, 1), InvalidSetting);
 }
 
 TEST(FreeEnergy, HandComputedEq5AndItsBound) {

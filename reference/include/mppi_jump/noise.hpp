@@ -12,6 +12,8 @@
 ///    (exact: the sum has 53 significant bits, so u is never rounded to 0 or 1);
 ///  - Gaussian: Box–Muller on the uniforms of one block, words (0, 1) and (2, 3):
 ///    z₀ = √(−2 ln u₀) cos(2π u₁), z₁ = √(−2 ln u₀) sin(2π u₁), z₂, z₃ likewise;
+///    ln, sin and cos are SLEEF's deterministic 1-ulp functions (mppi_jump/elementary.hpp),
+///    so the bits do not depend on the host's libm;
 ///    the k-th standard normal of a key is component k mod 4 of block k / 4;
 ///  - correlated Gaussian: ε = L z with L the lower Cholesky factor of the covariance.
 #include <array>

@@ -54,6 +54,14 @@ void importance_weights(const Vector& costs, double lambda, Weights& out);
 /// (they are counted by importance_weights); throws NumericalError if none is finite.
 double free_energy(const Vector& costs, double lambda);
 
+/// Eq. (5) estimated by importance sampling from M rollouts drawn under the sampler's Q (nominal
+/// controls u, covariance c Σ_D): F = −log((1/M) Σ_m exp(−S̃_m/λ)) − N (p/2) log c. The q̃ of
+/// Eq. (35) leaves out the constant c^{p/2} of each step's dP/dQ (errata E3): it cancels in the
+/// normalised weights, not in F. Unbiased (as M → ∞) with the Brownian importance noise; with
+/// Algorithm 1's combined noise the jumps bias it (errata E13). `horizon` is N, `diffusion_dim` p.
+double importance_sampled_free_energy(const Vector& importance_costs, double lambda, double exploration,
+                                      int horizon, Eigen::Index diffusion_dim);
+
 /// The weighted mean Σ_m w_m δu^m, m x N: the bracket of Eq. (36) as estimated by Eq. (37),
 /// and the expectation ratio of Eq. (49).
 ControlSequence weighted_perturbation(const std::vector<ControlSequence>& perturbations,
