@@ -323,3 +323,69 @@ TEST(RunEpisode, StepSizeFollowsTheScheduleOverTheGlobalIteration) {
     EXPECT_DOUBLE_EQ(calls[i].second, 0.9 / std::pow(1.0 + static_cast<double>(i) / 2.0, 0.8));
   }
 }
+
+// Algorithm 1's wiring, observed from outside: what every iteration receives and what the true
+// system does, recomputed here from first principles (not through the loop's own helpers).
+TEST(RunEpisode, EachIterationReceivesWhatAlgorithm1Says) {
+  const CartPole cp;
+  for (Controller controller : {Controller::jump_aware, Controller::gaussian_only}) {
+    MpcSettings s = cartpole_mpc(5);
+    s.controller = controller;
+    s.iterations_per_step = 2;
+    s.sampler.exploration = 2.5;                         // the sampler's c, never the world's
+    s.true_noise.sigma_d = Matrix::Constant(1, 1, 0.3);  // ≠ the sampler's Σ_D: which one is used shows
+    s.true_noise.jump_rate = 12.0;
+    s.true_noise.trial = 4;
+    struct Call {
+      std::uint64_t k;
+      Vector x;
+      ControlSequence U, result;
+      double jump_probability, diffusion_scale;
+    };
+    std::vector<Call> calls;
+    const IterationFunction recording = [&](const System& system, const Sampler& sampler, UpdateLaw law, double step,
+                                            const Vector& x, const ControlSequence& U, std::uint64_t k) {
+      IterationResult r = optimize_control_sequence(system, sampler, law, step, x, U, k);
+      calls.push_back({k, x, U, r.controls, sampler.noise.jump_probability, sampler.noise.diffusion_cholesky(0, 0)});
+      return r;
+    };
+    const EpisodeResult e = run_episode_with(recording, cp, s, {}, nullptr, {});
+    ASSERT_EQ(calls.size(), 10u);
+    const double dt = s.sampler.dt;
+    for (std::size_t i = 0; i < calls.size(); ++i) {
+      const int t = static_cast<int>(i) / 2, it = static_cast<int>(i) % 2;
+      SCOPED_TRACE("step " + std::to_string(t) + ", iteration " + std::to_string(it));
+      // The old controller never samples a jump; the new one at ν Δt; both with L = √(c Σ_D).
+      EXPECT_EQ(calls[i].jump_probability, controller == Controller::jump_aware ? 5.0 * dt : 0.0);
+      EXPECT_DOUBLE_EQ(calls[i].diffusion_scale, std::sqrt(2.5 * 0.5));
+      // The state is the true system's at step t.
+      EXPECT_EQ(calls[i].x, Vector(e.states.col(t)));
+      if (it == 1) {
+        EXPECT_EQ(calls[i].U, calls[i - 1].result);  // the second iteration refines the first
+      } else if (t > 0) {
+        // The warm start: the previous step's result shifted by one, u_init (0) appended.
+        const ControlSequence& previous = calls[i - 1].result;
+        const Eigen::Index N = previous.cols();
+        EXPECT_EQ(calls[i].U.leftCols(N - 1), previous.rightCols(N - 1));
+        EXPECT_EQ(calls[i].U(0, N - 1), 0.0);
+        EXPECT_EQ(e.controls(0, t - 1), previous(0, 0));  // u₀ of the final sequence was executed
+      } else {
+        EXPECT_TRUE(calls[i].U.isZero(0.0));  // u_init repeated
+      }
+    }
+    // The true system's noise: its own purposes, key (seed, trial, 0, t), L = √Σ_D of the world
+    // (0.3, not c·0.5), jumps at the world's ν Δt = 0.24 (the loop sees some in 5 steps).
+    for (int t = 0; t < 5; ++t) {
+      const NoiseKey key{s.true_noise.seed, Purpose::true_diffusion, s.true_noise.trial, 0, static_cast<std::uint64_t>(t)};
+      EXPECT_DOUBLE_EQ(e.true_diffusion(0, t), std::sqrt(0.3) * standard_normals(key, 1)[0]);
+      const NoiseKey timer{s.true_noise.seed, Purpose::true_jump_time, s.true_noise.trial, 0, static_cast<std::uint64_t>(t)};
+      EXPECT_EQ(e.true_jumps[static_cast<std::size_t>(t)] != 0, uniform01(timer) < 12.0 * dt);
+    }
+    // The reported cost: Σ (q(x_t) + ½ u_t R u_t) Δt + φ(x_T), R = λ Σ_D⁻¹ (cart pole: K = 1).
+    double cost = 0;
+    for (int t = 0; t < 5; ++t)
+      cost += (cp.state_cost(e.states.col(t)) + 0.5 * e.controls(0, t) * (2.0 / 0.5) * e.controls(0, t)) * dt;
+    cost += cp.terminal_cost(e.states.col(5));
+    EXPECT_NEAR(e.running_cost, cost, 1e-12 * cost);
+  }
+}
