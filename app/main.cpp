@@ -10,6 +10,7 @@
 #include <boost/math/distributions/binomial.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -117,13 +118,18 @@ unsigned long long parse_seed(const std::string& text) {
   return v;
 }
 
-json read_json_file(const std::string& path) {
+// A JSON file given for `field` (config, checkpoint, results). libstdc++'s filebuf throws on a
+// read error (e.g. a directory), so that is caught and named too.
+json read_json_file(const std::string& path, const std::string& field = "config") {
+  require_readable_file(field, path);
   std::ifstream in(path);
-  if (!in) throw InvalidSetting("config", "cannot read '" + path + "'");
+  if (!in) throw InvalidSetting(field, "cannot read '" + path + "'");
   try {
     return json::parse(in);
   } catch (const json::exception& e) {
-    throw InvalidSetting("config", "'" + path + "' is not valid JSON: " + e.what());
+    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
   }
 }
 
@@ -173,6 +179,35 @@ Config resolve_config(const SettingFlags& f) {
 void check_implementation() {
   if (implementation != "reference" && implementation != "optimized")
     throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
+}
+
+// The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
+// 16 GiB): the perturbations of one iteration (M·N·m doubles), the per-sample records where
+// they are kept (the reference's rollouts, or `update`'s trace: n(N+1) + (p+m+q)N doubles and N
+// flags per sample, and for the trace the JSON text, ≈ 25 bytes a number), and the episode.
+void check_memory(const System& system, const Config& c, bool records, bool trace_text) {
+  const double M = c.samples, N = c.horizon, n = static_cast<double>(system.state_dim()),
+               m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
+               q = static_cast<double>(system.jump_dim());
+  const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
+  double bytes = 8.0 * M * N * m + 8.0 * c.steps * (n + m + p + q);
+  if (records || implementation == "reference") bytes += M * per_sample_record;
+  if (trace_text) bytes += M * 25.0 * (p + q + m + 1) * N;
+  double limit_gib = 16;
+  if (const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB"); env && *env) {
+    const auto v = parse_finite_number(env);
+    if (!v || *v <= 0) throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB");
+    limit_gib = *v;
+  }
+  const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
+  if (gib > limit_gib) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                  "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                  c.samples, c.horizon, gib, limit_gib);
+    throw InvalidSetting("samples", text);
+  }
 }
 
 EpisodeResult run_episode(const System& system, const MpcSettings& settings, const ProgressCallback& progress,
@@ -240,13 +275,15 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
+  check_memory(*system, c, false, false);
   // Resume: the checkpoint holds the settings and the episode up to its next step.
   std::optional<EpisodeCheckpoint> resume;
   CheckpointCallback save;
   if (!checkpoint_path.empty()) {
     const json settings_json = to_json(c);
     if (std::ifstream(checkpoint_path)) {
-      resume = checkpoint_from_json(read_json_file(checkpoint_path), settings_json, *system, c.steps, c.horizon);
+      resume = checkpoint_from_json(read_json_file(checkpoint_path, "checkpoint"), settings_json, *system, c.steps,
+                                    c.horizon);
       if (show_progress(progress))
         std::fprintf(stderr, "run %s: resuming from step %d of %s\n", c.controller.c_str(),
                      resume->next_step, checkpoint_path.c_str());
@@ -282,11 +319,12 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   const auto system = make_system(base.system);
   base.controller = "new";
   make_mpc_settings(base, *system);  // validate everything before any work
+  check_memory(*system, base, false, false);
 
   // Resume: the results file holds the settings and every finished (trial, controller).
   json record = {{"settings", to_json(base)}, {"trials", json::array()}};
   if (!results_path.empty() && std::ifstream(results_path)) {
-    const json previous = read_json_file(results_path);
+    const json previous = read_json_file(results_path, "results");
     if (!previous.contains("settings") || previous["settings"] != record["settings"])
       throw InvalidSetting("results", "'" + results_path + "' was made with other settings; "
                                       "use another file or the same settings to resume");
@@ -467,6 +505,7 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   MpcSettings settings = make_mpc_settings(c, *system);
+  check_memory(*system, c, true, !trace.empty());
   ControlSequence U = system->control_init().replicate(1, c.horizon);
   if (!controls_path.empty()) {
     const Matrix rows = read_numeric_csv(controls_path);
@@ -621,6 +660,17 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const NumericalError& e) {
     std::fprintf(stderr, "mppi-jump: numerical failure: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // The memory check below refuses what it can foresee; this is what it could not.
+    std::fprintf(stderr, "mppi-jump: error: out of memory (reduce --samples, --horizon or --steps)\n");
+    return 2;
+  } catch (const std::exception& e) {
+    // The last line of defence: nothing escapes main as an abort.
+    std::fprintf(stderr, "mppi-jump: internal error: %s\n", e.what());
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "mppi-jump: internal error (unknown exception)\n");
     return 1;
   }
   return 2;

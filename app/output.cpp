@@ -39,7 +39,14 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   }
 }
 
+void require_readable_file(const std::string& field, const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InvalidSetting(field, "'" + path + "' is a directory, not a file");
+}
+
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header) {
+  require_readable_file("controls file", path);
   std::ifstream in(path);
   if (!in) throw InvalidSetting("controls file", "cannot read '" + path + "'");
   std::string line;

@@ -17,6 +17,9 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 // Reads a CSV of numbers with a header line; every row must have the same number of columns.
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header = nullptr);
 
+// Refuses a path that is a directory (reading one throws from inside libstdc++), naming `field`.
+void require_readable_file(const std::string& field, const std::string& path);
+
 // A checkpoint of `run --checkpoint`: the settings it belongs to and the episode so far
 // (only the filled columns; doubles round-trip exactly through JSON).
 nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& checkpoint, const nlohmann::json& settings);

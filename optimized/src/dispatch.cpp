@@ -13,6 +13,7 @@ namespace detail {
 namespace {
 
 bool cpu_supports(const detail::IsaKernels& k) {
+  __builtin_cpu_init();  // safe to repeat; needed if this runs before main (a static initializer)
   const std::string name = k.name;
   if (name == "avx512") return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   if (name == "avx2") return __builtin_cpu_supports("avx2");

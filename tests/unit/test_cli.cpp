@@ -230,3 +230,38 @@ TEST_F(Cli, SampleWritesTheTrueSystemsStreamsThatRunUses) {
   EXPECT_GT(jumps, 0);
   expect_rejected("sample --stream world --output " + path("x.csv"), "stream", "x.csv");
 }
+
+// Issue 10: a directory where a file is expected, and requests whose memory cannot be had, are
+// refused up front with exit 2 and the field named (before: an uncaught std::ios_failure, exit
+// 134, and std::bad_alloc).
+TEST_F(Cli, RejectsDirectoriesAndRequestsTooLargeForMemory) {
+  const std::string d = dir_.string();
+  expect_rejected("run --steps 2 --config " + d, "config");
+  expect_rejected("run --steps 2 --checkpoint " + d, "checkpoint");
+  expect_rejected("compare --steps 2 --results " + d, "results");
+  expect_rejected("simulate --controls " + d + " --output " + path("x.csv"), "controls file", "x.csv");
+  expect_rejected("update --controls " + d + " --trace " + path("t.json"), "controls file", "t.json");
+  const Result huge = run("update --samples 2000000000 --horizon 2000000000 --trace " + path("t.json"));
+  EXPECT_EQ(huge.status, 2) << huge.output;
+  EXPECT_NE(huge.output.find("GiB"), std::string::npos) << huge.output;  // says what it would need
+  EXPECT_FALSE(fs::exists(path("t.json")));
+  expect_rejected("run --samples 100000000 --horizon 1000", "samples");
+  // The bound is a setting: a small one refuses a small request; a bad one is named.
+  const auto with_limit = [&](const std::string& limit) {
+    const std::string command = "MPPI_JUMP_MEMORY_LIMIT_GIB=" + limit + " " + std::string(MPPI_JUMP_BINARY) +
+                                " update --samples 1000 --horizon 100 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string output;
+    std::array<char, 512> buffer{};
+    while (pipe && fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+    const int raw = pipe ? pclose(pipe) : -1;
+    return Result{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
+  };
+  const Result small = with_limit("0.0001");
+  EXPECT_EQ(small.status, 2) << small.output;
+  EXPECT_NE(small.output.find("samples"), std::string::npos) << small.output;
+  const Result bad = with_limit("lots");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("MPPI_JUMP_MEMORY_LIMIT_GIB"), std::string::npos) << bad.output;
+  EXPECT_EQ(with_limit("16").status, 0);
+}
