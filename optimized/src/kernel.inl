@@ -10,7 +10,7 @@
 // is bit for bit the reference's rollout. The orders are Eigen's (baseline SSE2 build):
 //   matrix x vector  Σ_j A_ij v_j summed j = 0, 1, ... from 0     (matvec_row below)
 //   vector . vector  Eigen's two-lane tree                          (eigen_dot below)
-// and both are pinned against Eigen by tests/crosscheck/test_kernel_orders.cpp.
+// and both are pinned against Eigen by tests/crosscheck/test_kernel_primitives.cpp.
 
 constexpr unsigned long long kPhiloxM0 = 0xD2E7470EE14C6C93ull, kPhiloxM1 = 0xCA5A826395121157ull;
 constexpr unsigned long long kPhiloxW0 = 0x9E3779B97F4A7C15ull, kPhiloxW1 = 0xBB67AE8584CAA73Bull;
