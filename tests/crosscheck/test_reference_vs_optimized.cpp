@@ -452,3 +452,60 @@ TEST(ReferenceVsOptimized, FailuresInsideTheParallelRegionAreReported) {
 TEST(ReferenceVsOptimized, UnknownInstructionSetIsRefused) {
   EXPECT_THROW(optimized::set_instruction_set("avx1024"), InvalidSetting);
 }
+
+// Issue 10's numerical trouble, handled alike by both implementations: extreme temperatures,
+// exploration near 0, costs that overflow to +inf, every sample non-finite. Either both return
+// the same finite, clamped controls with the same diagnostics, or both fail with the same error.
+TEST(ReferenceVsOptimized, NumericalTroubleIsHandledAlike) {
+  const CartPole cartpole = unusual_cartpole();
+  struct Trouble {
+    std::string name;
+    std::function<void(SamplerSettings&)> apply;
+  };
+  const std::vector<Trouble> cases = {
+      {"lambda 1e-300", [](SamplerSettings& s) { s.lambda = 1e-300; }},
+      {"lambda 1e300", [](SamplerSettings& s) { s.lambda = 1e300; }},
+      {"exploration 1e-12", [](SamplerSettings& s) { s.exploration = 1e-12; }},
+      {"exploration 1e6", [](SamplerSettings& s) { s.exploration = 1e6; }},
+      {"sigma_d 1e-9 (tiny noise, huge R = λ Σ_D⁻¹)", [](SamplerSettings& s) { s.sigma_d = Matrix::Constant(1, 1, 1e-9); }},
+      {"jumps of 1e300 (costs overflow)", [](SamplerSettings& s) {
+         s.sigma_j = Matrix::Constant(1, 1, 1e300);
+         s.jump_scaling = JumpScaling::sde;
+         s.jump_rate = 40.0;
+       }},
+  };
+  for (const Trouble& t : cases) {
+    SCOPED_TRACE(t.name);
+    SamplerSettings s = settings_for(cartpole, 29, 15, 0.02);
+    t.apply(s);
+    const reference::Sampler sampler = reference::make_sampler(cartpole, s);
+    const Vector x = cartpole.default_initial_state();
+    const ControlSequence U = wavy_controls(cartpole, 15);
+    for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+      std::string expected_error;
+      IterationResult expected;
+      try {
+        expected = reference::optimize_control_sequence(cartpole, sampler, law, 0.5, x, U, 6);
+      } catch (const NumericalError& e) {
+        expected_error = e.what();
+      }
+      if (t.name.rfind("jumps", 0) == 0 && expected_error.empty())  // the case is what it claims
+        EXPECT_GT(expected.weights.diagnostics.infinite_costs + expected.weights.diagnostics.nonfinite_costs, 0);
+      if (expected_error.empty()) {
+        EXPECT_TRUE(expected.controls.allFinite());
+        EXPECT_LE(expected.controls.cwiseAbs().maxCoeff(), cartpole.parameters().force_limit);
+      }
+      for_every_kernel({1, 2}, [&] {
+        optimized::Optimizer optimizer(cartpole, sampler);
+        std::string got_error;
+        try {
+          const IterationResult& got = optimizer.iterate(law, 0.5, x, U, 6);
+          EXPECT_TRUE(same_iteration(got, expected));
+        } catch (const NumericalError& e) {
+          got_error = e.what();
+        }
+        EXPECT_EQ(got_error, expected_error);
+      });
+    }
+  }
+}
