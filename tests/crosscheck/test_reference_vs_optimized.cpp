@@ -359,11 +359,14 @@ TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
 }
 
 // Generated settings: random sizes, rates, covariances, exploration, scalings and keys.
-RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedCartPoleAndLinearSettings, ()) {
+RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedSettingsOfEveryShippedSystem, ()) {
   const CartPole cartpole = unusual_cartpole();
+  const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
-  const bool use_cartpole = *rc::gen::arbitrary<bool>();
-  const System& system = use_cartpole ? static_cast<const System&>(cartpole) : linear;
+  const int which = *rc::gen::inRange(0, 3);
+  const System& system = which == 0   ? static_cast<const System&>(cartpole)
+                         : which == 1 ? static_cast<const System&>(quadrotor)
+                                      : static_cast<const System&>(linear);
   SamplerSettings s;
   s.samples = *rc::gen::inRange(1, 40);
   s.horizon = *rc::gen::inRange(1, 15);
