@@ -265,3 +265,53 @@ TEST_F(Cli, RejectsDirectoriesAndRequestsTooLargeForMemory) {
   EXPECT_NE(bad.output.find("MPPI_JUMP_MEMORY_LIMIT_GIB"), std::string::npos) << bad.output;
   EXPECT_EQ(with_limit("16").status, 0);
 }
+
+// Issue 10: kill -9 at five points of a resumable run and of a resumable compare; each rerun
+// ends with output byte-identical to an uninterrupted run, and the file it resumed from was
+// always a complete JSON document (atomic writes). The kill points are 0–40 ms after the first
+// save; at least three of the five must really interrupt the work (else the machine was too
+// fast for the test, which fails rather than pass without testing).
+TEST_F(Cli, KilledRunsAndComparesResumeToTheSameOutput) {
+  struct Case {
+    std::string command, file_flag, progress_key;
+    int total;
+  };
+  const std::vector<Case> cases = {
+      {"run --samples 300 --horizon 20 --steps 200 --json --checkpoint-every 1", "--checkpoint", "\"next_step\":", 200},
+      // A finished (trial, controller) pair is one "trial" entry: 2 per trial.
+      {"compare --samples 300 --horizon 20 --steps 100 --trials 12 --json", "--results", "\"trial\":", 24},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.command);
+    const Result whole = run(c.command);
+    ASSERT_EQ(whole.status, 0) << whole.output;
+    int interrupted = 0;
+    for (int k = 0; k < 5; ++k) {
+      const std::string file = path(c.file_flag.substr(2) + "_" + std::to_string(k) + ".json");
+      const std::string delay = "0.0" + std::to_string(1 + 2 * k);  // 0.01 ... 0.09 s (k = 0..4)
+      const std::string script = "sh -c '" + std::string(MPPI_JUMP_BINARY) + " " + c.command + " " + c.file_flag +
+                                 " " + file + " > /dev/null 2>&1 & pid=$!; while [ ! -f " + file +
+                                 " ]; do sleep 0.002; done; sleep " + delay + "; kill -9 $pid 2>/dev/null; wait $pid'";
+      (void)std::system(script.c_str());
+      std::ifstream in(file);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      ASSERT_FALSE(text.empty());
+      EXPECT_EQ(text.back(), '\n') << "a half-written file: " << text.substr(text.size() > 80 ? text.size() - 80 : 0);
+      // Progress saved: the last step of the checkpoint, or the number of finished trials.
+      int progress = 0;
+      if (c.file_flag == "--checkpoint") {
+        const auto at = text.find(c.progress_key);
+        ASSERT_NE(at, std::string::npos);
+        progress = std::stoi(text.substr(at + c.progress_key.size()));
+      } else {
+        for (auto at = text.find(c.progress_key); at != std::string::npos; at = text.find(c.progress_key, at + 1))
+          ++progress;
+      }
+      if (progress < c.total) ++interrupted;
+      const Result resumed = run(c.command + " " + c.file_flag + " " + file);
+      ASSERT_EQ(resumed.status, 0) << resumed.output;
+      EXPECT_EQ(resumed.output, whole.output) << "kill point " << k << ", progress " << progress;
+    }
+    EXPECT_GE(interrupted, 3) << "the work finished before it could be killed";
+  }
+}
