@@ -9,12 +9,11 @@
 #include <functional>
 #include <thread>
 
-#include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
-#include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
 
 #include "build_info.hpp"
+#include "config.hpp"
 
 namespace mppi_jump::app {
 
@@ -36,25 +35,12 @@ struct Problem {
   int samples, horizon;
 };
 
-// The program's default sampler settings of a system (the same as app/config.cpp's).
+// The program's default sampler settings of a system (app/config.cpp), at M x N.
 SamplerSettings sampler_settings(const std::string& system, int samples, int horizon) {
-  SamplerSettings s;
-  s.samples = samples;
-  s.horizon = horizon;
-  if (system == "cartpole") {
-    s.dt = 0.02;
-    s.lambda = 2.0;
-    s.sigma_d = Matrix::Constant(1, 1, 0.1);
-    s.jump_rate = 0.25;
-    s.sigma_j = Matrix::Constant(1, 1, 2.0);
-  } else {
-    s.dt = 0.01;
-    s.lambda = 4.0;
-    s.sigma_d = Vector((Vector(4) << 0.04, 0.04, 0.04, 0.25).finished()).asDiagonal();
-    s.jump_rate = 0.2;
-    s.sigma_j = 5.0 * Matrix::Identity(4, 4);
-  }
-  return s;
+  Config c = default_config(system);
+  c.samples = samples;
+  c.horizon = horizon;
+  return make_mpc_settings(c, *make_system(system)).sampler;
 }
 
 // Seconds per call of `iteration`: the median over `repetitions` of the mean over enough
@@ -92,7 +78,7 @@ nlohmann::json run_benchmarks(const BenchOptions& options) {
 
   nlohmann::json results = nlohmann::json::array();
   auto measure = [&](const Problem& p, const std::string& implementation, int threads, double reference_seconds) {
-    const auto system = p.system == "cartpole" ? std::unique_ptr<System>(new CartPole) : std::unique_ptr<System>(new Quadrotor);
+    const auto system = make_system(p.system);
     const reference::Sampler sampler = reference::make_sampler(*system, sampler_settings(p.system, p.samples, p.horizon));
     const Vector x = system->default_initial_state();
     const ControlSequence U = system->control_init().replicate(1, p.horizon);

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include "config.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
@@ -15,27 +16,11 @@ using namespace mppi_jump;
 namespace {
 
 // The program's default sampler settings for each system (app/config.cpp).
-SamplerSettings cartpole_settings() {
-  SamplerSettings s;
-  s.horizon = 100;
-  s.dt = 0.02;
-  s.lambda = 2.0;
-  s.sigma_d = Matrix::Constant(1, 1, 0.1);
-  s.jump_rate = 0.25;
-  s.sigma_j = Matrix::Constant(1, 1, 2.0);
-  return s;
+SamplerSettings program_defaults(const std::string& system) {
+  return app::make_mpc_settings(app::default_config(system), *app::make_system(system)).sampler;
 }
-
-SamplerSettings quadrotor_settings() {
-  SamplerSettings s;
-  s.horizon = 150;
-  s.dt = 0.01;
-  s.lambda = 4.0;
-  s.sigma_d = Vector((Vector(4) << 0.04, 0.04, 0.04, 0.25).finished()).asDiagonal();
-  s.jump_rate = 0.2;
-  s.sigma_j = 5.0 * Matrix::Identity(4, 4);
-  return s;
-}
+SamplerSettings cartpole_settings() { return program_defaults("cartpole"); }
+SamplerSettings quadrotor_settings() { return program_defaults("quadrotor"); }
 
 void report(benchmark::State& state, const SamplerSettings& s) {
   const double sample_steps = static_cast<double>(s.samples) * s.horizon;

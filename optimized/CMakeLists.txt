@@ -16,8 +16,9 @@ target_link_libraries(mppi_jump_optimized PUBLIC mppi_jump::reference OpenMP::Op
 target_compile_options(mppi_jump_optimized PRIVATE -Wall -Wextra -Wpedantic)
 # Only these two files are compiled for wider vector units; they include no Eigen and no
 # standard-library templates (src/kernel_api.hpp), so no inline code built for AVX can be
-# merged into the baseline. -Wpedantic is off there: GCC vector extensions.
+# merged into the baseline. -Wpedantic is off there: GCC vector extensions. GCC 12 warns that
+# its own AVX-512 intrinsics use an uninitialised value (_mm512_undefined_*): silenced there.
 set_source_files_properties(src/kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-Wno-pedantic")
 set_source_files_properties(src/kernel_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-Wno-pedantic;-Wno-maybe-uninitialized")
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-Wno-pedantic;-Wno-maybe-uninitialized;-Wno-uninitialized")
 set_source_files_properties(src/kernel_sse2.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")

@@ -28,17 +28,17 @@ const IsaKernels* find(const std::string& name) {
   return nullptr;
 }
 
+std::string allowed_list() {
+  std::string s;
+  for (const auto& n : available_instruction_sets()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 const IsaKernels* initial_choice() {
   if (const char* env = std::getenv("MPPI_JUMP_ISA"); env && *env) {
     const IsaKernels* k = find(env);
     if (!k || !cpu_supports(*k))
-      throw InvalidSetting("MPPI_JUMP_ISA", std::string("must be one of this CPU's instruction sets (") +
-                                                [] {
-                                                  std::string s;
-                                                  for (const auto& n : available_instruction_sets())
-                                                    s += (s.empty() ? "" : ", ") + n;
-                                                  return s;
-                                                }() +
+      throw InvalidSetting("MPPI_JUMP_ISA", "must be one of this CPU's instruction sets (" + allowed_list() +
                                                 "), got '" + env + "'");
     return k;
   }
@@ -70,11 +70,8 @@ std::vector<std::string> available_instruction_sets() {
 
 void set_instruction_set(const std::string& name) {
   const detail::IsaKernels* k = detail::find(name);
-  if (!k || !detail::cpu_supports(*k)) {
-    std::string allowed;
-    for (const auto& n : available_instruction_sets()) allowed += (allowed.empty() ? "" : ", ") + n;
-    throw InvalidSetting("instruction_set", "must be one of this CPU's: " + allowed + " (got '" + name + "')");
-  }
+  if (!k || !detail::cpu_supports(*k))
+    throw InvalidSetting("instruction_set", "must be one of this CPU's: " + detail::allowed_list() + " (got '" + name + "')");
   detail::chosen().store(k);
 }
 

@@ -36,35 +36,12 @@ inline void mulhilo(vu a, unsigned long long M, vu& hi, vu& lo) {
   const vu ll = vmul32(a, m_lo), lh = vmul32(a, m_hi), hl = vmul32(a_hi, m_lo), hh = vmul32(a_hi, m_hi);
   const vu cross = (ll >> 32) + (lh & low32) + hl;
   hi = hh + (lh >> 32) + (cross >> 32);
-#ifdef MPPI_JUMP_HAVE_MULLO64
-  lo = a * M;  // one vpmullq (AVX-512DQ) instead of a shift, a mask and an or
-#else
   lo = (cross << 32) | (ll & low32);
-#endif
 }
 
 struct Block {
   vu word[4];
 };
-
-// Counter {c0, c1, c2, c3}, key {k0, k1}: the reference's philox_block, W counters at once.
-inline Block philox(vu c0, vu c1, vu c2, vu c3, unsigned long long k0, unsigned long long k1) {
-  for (int round = 0; round < 10; ++round) {
-    if (round > 0) {
-      k0 += kPhiloxW0;
-      k1 += kPhiloxW1;
-    }
-    vu hi0, lo0, hi1, lo1;
-    mulhilo(c0, kPhiloxM0, hi0, lo0);
-    mulhilo(c2, kPhiloxM1, hi1, lo1);
-    const vu n0 = hi1 ^ c1 ^ k0, n2 = hi0 ^ c3 ^ k1;
-    c0 = n0;
-    c1 = lo1;
-    c2 = n2;
-    c3 = lo0;
-  }
-  return {{c0, c1, c2, c3}};
-}
 
 inline void mulhilo_scalar(unsigned long long a, unsigned long long M, unsigned long long& hi, unsigned long long& lo) {
   const unsigned __int128 product = static_cast<unsigned __int128>(a) * M;
@@ -72,7 +49,8 @@ inline void mulhilo_scalar(unsigned long long a, unsigned long long M, unsigned 
   lo = static_cast<unsigned long long>(product);
 }
 
-// The same block for the counters {iteration, sample_l, step, block} of the W lanes, where only
+// Philox4x64-10 (the reference's philox_block) for the counters {iteration, sample_l, step,
+// block} of the W lanes, key {k0, k1}, where only
 // the sample differs between lanes: the parts of rounds 1-3 that do not depend on the sample
 // are computed once, in scalar (4 of the 20 lane-parallel 128-bit products saved). With
 // `words` = 2 only words 0 and 1 are produced (they need half of round 10's products).
@@ -515,8 +493,7 @@ void test_philox(unsigned long long c0, unsigned long long c1, unsigned long lon
                  unsigned long long k0, unsigned long long k1, int variant, unsigned long long* words) {
   vu lanes;
   for (int l = 0; l < W; ++l) lanes[l] = c1 + static_cast<unsigned long long>(l);
-  const Block b = variant == 0 ? philox(splatu(c0), lanes, splatu(c2), splatu(c3), k0, k1)
-                               : philox_samples(c0, lanes, c2, c3, k0, k1, variant);
+  const Block b = philox_samples(c0, lanes, c2, c3, k0, k1, variant);
   for (int w = 0; w < 4; ++w)
     for (int l = 0; l < W; ++l) words[w * W + l] = b.word[w][l];
 }

@@ -88,8 +88,8 @@ struct IsaKernels {
   double (*dot)(const double* a, const double* b, int count);
   double (*matvec_row)(const double* A, int rows, int cols, int i, const double* v);
   /// Words of Philox4x64-10 at counter {c0, c1 + lane, c2, c3}, key {k0, k1}: 4 x lanes words,
-  /// by the general lane-parallel Philox (variant 0) or by the kernels' sample-varying one
-  /// asked for 4 or 2 words (variant 4 or 2; with 2, words 2 and 3 are not defined).
+  /// by the kernels' own Philox asked for `variant` = 4 or 2 words (with 2, words 2 and 3 are
+  /// not defined).
   void (*philox)(unsigned long long c0, unsigned long long c1, unsigned long long c2,
                  unsigned long long c3, unsigned long long k0, unsigned long long k1, int variant,
                  unsigned long long* words);

@@ -21,7 +21,6 @@ inline void vsincos(vd a, vd& s, vd& c) {
   s = (vd)r.x;
   c = (vd)r.y;
 }
-#define MPPI_JUMP_HAVE_MULLO64 1
 #include "kernel.inl"
 }  // namespace
 }  // namespace isa_avx512

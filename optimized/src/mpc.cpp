@@ -70,7 +70,7 @@ struct Optimizer::State {
   std::vector<double> control_cost;
   KernelProblem problem;
   // Outputs and the update's buffers, sized once.
-  Vector state_cost, importance_cost, costs;
+  Vector state_cost, importance_cost;
   std::vector<double> perturbation;
   Vector u;                  // m: one nominal control (the reference's copy of controls.col(i))
   Vector metric_u;           // m: 𝒢 u
@@ -109,7 +109,6 @@ Optimizer::Optimizer(const System& system, const reference::Sampler& sampler)
   st.control_cost.resize(static_cast<std::size_t>(st.N));
   st.state_cost.resize(st.M);
   st.importance_cost.resize(st.M);
-  st.costs.resize(st.M);
   st.perturbation.resize(static_cast<std::size_t>(st.M) * st.m * st.N);
   st.u.resize(st.m);
   st.metric_u.resize(st.m);
@@ -265,8 +264,8 @@ void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& 
     if (!law) return;
     try {
       // Eq. (37): the weights of the law's cost.
-      st.costs = *law == UpdateLaw::importance_sampling ? st.importance_cost : st.state_cost;
-      reference::importance_weights(st.costs, st.sampler.settings.lambda, st.result.weights);
+      const Vector& costs = *law == UpdateLaw::importance_sampling ? st.importance_cost : st.state_cost;
+      reference::importance_weights(costs, st.sampler.settings.lambda, st.result.weights);
     } catch (...) {
       failure = std::current_exception();
     }

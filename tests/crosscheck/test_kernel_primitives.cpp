@@ -102,7 +102,7 @@ TEST(KernelPrimitives, PhiloxLanesEqualRandom123) {
     std::vector<unsigned long long> words(4 * static_cast<std::size_t>(k->lanes));
     for (int trial = 0; trial < 2000; ++trial) {
       const unsigned long long c0 = rng(), c1 = rng(), c2 = rng(), c3 = rng() % 4, k0 = rng(), k1 = rng() % 200;
-      for (int variant : {0, 4, 2}) {
+      for (int variant : {4, 2}) {
         k->philox(c0, c1, c2, c3, k0, k1, variant, words.data());
         for (int lane = 0; lane < k->lanes; ++lane) {
           const NoiseKey key{k0, static_cast<Purpose>(k1), c0, c1 + static_cast<unsigned long long>(lane), c2};
