@@ -1,13 +1,30 @@
 # The command-line program.
-add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp)
+add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp reproduce.cpp)
 target_include_directories(mppi_jump_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mppi_jump_app PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json
                       Boost::headers)
 # What `bench` reports as the build's flags.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type}} -ffp-contract=off" _flags)
+# The commit at configure time ("unknown" outside a git checkout; "-dirty" with local changes).
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
+                OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _git_status)
+if(NOT _git_status EQUAL 0 OR _commit STREQUAL "")
+  set(_commit "unknown")
+endif()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/build_info.hpp
-  "#pragma once\n#define MPPI_JUMP_CXX_FLAGS \"${_flags}; kernels also -mavx2 or -mavx512f -mavx512dq, chosen at run time\"\n")
+  "#pragma once\n#define MPPI_JUMP_CXX_FLAGS \"${_flags}; kernels also -mavx2 or -mavx512f -mavx512dq, chosen at run time\"\n"
+  "#define MPPI_JUMP_GIT_COMMIT \"${_commit}\"\n#define MPPI_JUMP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
+# The shipped experiments (experiments/*.json) compiled in, so the program carries its own.
+set(_experiments "#pragma once\n")
+foreach(_name table1 table2)
+  set(_file ${PROJECT_SOURCE_DIR}/experiments/${_name}.json)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
+  file(READ ${_file} _text)
+  string(APPEND _experiments "inline constexpr const char* kExperiment${_name}_raw = R\"mppijson(${_text})mppijson\";\n")
+endforeach()
+string(APPEND _experiments "#define kExperimentTable1 kExperimenttable1_raw\n#define kExperimentTable2 kExperimenttable2_raw\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/experiments.hpp "${_experiments}")
 target_include_directories(mppi_jump_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 add_executable(mppi-jump main.cpp)

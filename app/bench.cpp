@@ -17,8 +17,6 @@
 
 namespace mppi_jump::app {
 
-namespace {
-
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
@@ -29,6 +27,8 @@ std::string cpu_model() {
     }
   return "unknown";
 }
+
+namespace {
 
 struct Problem {
   std::string system;

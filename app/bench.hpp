@@ -7,6 +7,9 @@
 
 namespace mppi_jump::app {
 
+/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere).
+std::string cpu_model();
+
 struct BenchOptions {
   int repetitions = 3;          // median over this many measurements
   bool quick = false;           // small sizes and short timings (for tests)

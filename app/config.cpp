@@ -184,15 +184,18 @@ ImportanceNoise parse_importance_noise(const std::string& text) {
   throw InvalidSetting("importance_noise", "must be combined (Algorithm 1) or brownian (Section III) (got '" + text + "')");
 }
 
-namespace {
-// SplitMix64: decorrelates the per-trial sampler seeds.
 std::uint64_t splitmix64(std::uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-}  // namespace
+
+// The seed is mixed before the trial is added, so (s, t) and (s + 1, t − 1) no longer meet
+// (splitmix64(s + t) made them share every sampler stream).
+std::uint64_t trial_sampler_seed(std::uint64_t seed, std::uint64_t trial) {
+  return trial == 0 ? seed : splitmix64(splitmix64(seed) + trial);
+}
 
 MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64_t trial) {
   MpcSettings s;
@@ -209,8 +212,8 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.sampler.jump_rate = c.nu;
   s.sampler.jump_scaling = scaling;
   s.sampler.importance_noise = parse_importance_noise(c.importance_noise);
-  // Trial 0 uses the seed as given; trial t > 0 a SplitMix64-derived seed.
-  s.sampler.seed = trial == 0 ? c.seed : splitmix64(c.seed + trial);
+  // Trial 0 uses the seed as given; trial t > 0 a seed derived from (seed, t).
+  s.sampler.seed = trial_sampler_seed(c.seed, trial);
   s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};
   s.iterations_per_step = c.iterations;
   s.steps = c.steps;

@@ -49,6 +49,12 @@ std::vector<double> parse_number_list(const std::string& field, const std::strin
 
 std::unique_ptr<System> make_system(const std::string& name);
 
+// SplitMix64's finaliser (a bijection of 64-bit words).
+std::uint64_t splitmix64(std::uint64_t z);
+// The sampler seed of trial t: the seed itself for t = 0, else splitmix64(splitmix64(seed) + t).
+// The true system's streams are keyed by (seed, trial) directly (TrueNoiseSettings).
+std::uint64_t trial_sampler_seed(std::uint64_t seed, std::uint64_t trial);
+
 // The library settings for one trial (trial t: its own disturbances and sampler noise).
 MpcSettings make_mpc_settings(const Config& config, const System& system, std::uint64_t trial = 0);
 

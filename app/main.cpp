@@ -5,6 +5,7 @@
 //   sample    the raw noise streams, for testing them in another tool
 //   update    one optimisation iteration, with a full trace
 //   bench     reference/ against optimized/ at the paper's sizes (ns per sample-step)
+//   reproduce Section VI: Tables I-II, Figures 1-6 (resumable, shardable)
 // Exit status: 0 success, 1 numerical failure, 2 bad input.
 #include <CLI/CLI.hpp>
 #include <boost/math/distributions/binomial.hpp>
@@ -23,6 +24,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 #include "output.hpp"
+#include "reproduce.hpp"
 #include "statistics.hpp"
 
 using namespace mppi_jump;
@@ -254,6 +256,7 @@ json episode_summary(const System& system, const Config& c, const EpisodeResult&
           {"true_jumps", jumps},
           {"nonfinite_samples", e.nonfinite_samples},
           {"min_effective_sample_size", e.min_effective_sample_size},
+          {"median_effective_sample_size", median(e.effective_sample_sizes)},
           {"aborted", e.aborted}};
 }
 
@@ -264,8 +267,9 @@ void print_episode(const System& system, const Config& c, const EpisodeResult& e
   std::printf("  final state      %s\n", vector_text(e.states.col(e.states.cols() - 1)).c_str());
   std::printf("  running cost     %.6g over %lld steps\n", e.running_cost,
               static_cast<long long>(e.controls.cols()));
-  std::printf("  true-system jumps %d, non-finite samples %lld, min effective sample size %.1f\n",
-              s["true_jumps"].get<int>(), e.nonfinite_samples, e.min_effective_sample_size);
+  std::printf("  true-system jumps %d, non-finite samples %lld, effective sample size min %.1f, median %.1f\n",
+              s["true_jumps"].get<int>(), e.nonfinite_samples, e.min_effective_sample_size,
+              s["median_effective_sample_size"].get<double>());
 }
 
 int command_run(const SettingFlags& f, const std::string& trajectory, bool as_json, bool progress,
@@ -629,6 +633,18 @@ int main(int argc, char** argv) {
   bench->add_flag("--quick", bench_options.quick, "small sizes and short timings (a smoke test, not a measurement)");
   bench->add_flag("--progress", progress, "print each row to stderr as it is measured");
 
+  ReproduceOptions reproduce_options;
+  auto* reproduce = app.add_subcommand("reproduce", "Section VI: Tables I-II and Figures 1-6, with a report");
+  reproduce->add_option("target", reproduce_options.targets,
+                        "table1 | table2 | figures | all | merge (several may be given)")->required();
+  reproduce->add_option("--out", reproduce_options.out, "results folder (default reproduction/); rerun to resume");
+  reproduce->add_option("--trials", reproduce_options.trials, "trials per row and controller (default: the experiment's, 100)");
+  reproduce->add_option("--shard", reproduce_options.shard, "i/n: run the i-th of n deterministic slices of the trials");
+  reproduce->add_option("--from", reproduce_options.merge_from, "merge: a shard's --out folder (repeat for each)");
+  reproduce->add_option("--experiment", reproduce_options.experiment_file,
+                        "run this experiment file instead of the shipped table (see experiments/)");
+  reproduce->add_flag("!--no-figures", reproduce_options.draw, "write the figure data but do not draw them");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -646,6 +662,7 @@ int main(int argc, char** argv) {
     if (*simulate) return command_simulate(simulate_flags, controls, noise, output);
     if (*sample) return command_sample(sample_flags, iteration, stream, output);
     if (*update) return command_update(update_flags, controls, iteration, trace, output);
+    if (*reproduce) return run_reproduce(reproduce_options);
     if (*bench) {
       bench_options.progress = progress;
       const json report = run_benchmarks(bench_options);

@@ -120,7 +120,8 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
           {"true_jumps", std::vector<int>(e.true_jumps.begin(), e.true_jumps.begin() + t)},
           {"running_cost", e.running_cost},
           {"nonfinite_samples", e.nonfinite_samples},
-          {"min_effective_sample_size", e.min_effective_sample_size}};
+          {"min_effective_sample_size", e.min_effective_sample_size},
+          {"effective_sample_sizes", e.effective_sample_sizes}};
 }
 
 EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::json& settings,
@@ -152,6 +153,7 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::
     e.running_cost = j.at("running_cost").get<double>();
     e.nonfinite_samples = j.at("nonfinite_samples").get<long long>();
     e.min_effective_sample_size = j.at("min_effective_sample_size").get<double>();
+    e.effective_sample_sizes = j.at("effective_sample_sizes").get<std::vector<double>>();
     return c;
   } catch (const nlohmann::json::exception& error) {
     throw InvalidSetting("checkpoint", std::string("is malformed: ") + error.what());

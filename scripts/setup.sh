@@ -15,6 +15,8 @@ packages=(
   nlohmann-json3-dev     # JSON configs and traces
   libsleef-dev           # SLEEF: deterministic vector math (same bits scalar and SIMD)
   python3 python3-sympy  # symbolic proofs (proofs/), run with /usr/bin/python3
+  python3-matplotlib python3-numpy  # reproduce: the figures, drawn from the saved CSV
+  parallel               # GNU parallel: reproduce --shard across processes or ssh hosts
 )
 # SymPy version the golden files in proofs/golden were generated with.
 SYMPY_VERSION_PREFIX="1.11"

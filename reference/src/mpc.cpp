@@ -130,6 +130,7 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
   e.true_jumps.assign(T, 0);
   e.states.col(0) = x;
   e.min_effective_sample_size = sampler_settings.samples;
+  e.effective_sample_sizes.reserve(static_cast<std::size_t>(T) * settings.iterations_per_step);
   const Matrix R = control_cost_matrix(
       importance_metric(system.noise_channels(x).control, sampler.sigma_d_inverse).metric,
       sampler_settings.lambda);
@@ -140,7 +141,9 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
     if (resume->next_step < 0 || resume->next_step > T || r.states.rows() != n ||
         r.states.cols() != T + 1 || r.controls.cols() != T || r.true_diffusion.cols() != T ||
         r.true_marks.cols() != T || static_cast<int>(r.true_jumps.size()) != T ||
-        resume->controls.rows() != m || resume->controls.cols() != sampler_settings.horizon)
+        resume->controls.rows() != m || resume->controls.cols() != sampler_settings.horizon ||
+        r.effective_sample_sizes.size() !=
+            static_cast<std::size_t>(resume->next_step) * static_cast<std::size_t>(settings.iterations_per_step))
       throw InvalidSetting("checkpoint", "does not fit these settings (steps, horizon or system)");
     e = r;
     U = resume->controls;
@@ -157,6 +160,7 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
         e.nonfinite_samples += r.weights.diagnostics.nonfinite_costs;
         e.min_effective_sample_size =
             std::min(e.min_effective_sample_size, r.weights.diagnostics.effective_sample_size);
+        e.effective_sample_sizes.push_back(r.weights.diagnostics.effective_sample_size);
       } catch (const NumericalError& error) {
         e.aborted = true;
         e.abort_reason = "step " + std::to_string(t) + ": " + error.what();

@@ -57,6 +57,7 @@ struct EpisodeResult {
   double running_cost = 0;  ///< Σ (q(x_t) + ½ u_tᵀ R u_t) Δt + φ(x_T)
   long long nonfinite_samples = 0;  ///< summed over the episode (reported)
   double min_effective_sample_size = 0;
+  std::vector<double> effective_sample_sizes;  ///< 1/Σw² of every iteration, in order
   TaskOutcome outcome;
   bool aborted = false;     ///< the true state became non-finite
   std::string abort_reason;

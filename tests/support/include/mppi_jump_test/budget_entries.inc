@@ -21,3 +21,4 @@
 {"ImportanceEstimator.BrownianWeightsAreUnbiasedWithJumps", 4, 5e-9},
 {"SgIteration.RobbinsMonroConvergesAtTheTheoreticalRate", 4, 5e-9},
 {"IsIteration.FixedPointAndContractionRate", 2, 5e-9},
+{"TrialIndependence.TrialsAndAdjacentSeedsShareNoDisturbance", 9, 5e-9},

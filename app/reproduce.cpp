@@ -1,0 +1,1192 @@
+#include "reproduce.hpp"
+
+#include <fcntl.h>
+#include <omp.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bench.hpp"
+#include "build_info.hpp"
+#include "experiments.hpp"
+#include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
+#include "mppi_jump/validation.hpp"
+#include "output.hpp"
+#include "statistics.hpp"
+
+namespace mppi_jump::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// Success rules (Section VI's failures)
+
+TaskOutcome cartpole_balance_outcome(const Matrix& states, double dt, const BalanceRule& rule) {
+  const Eigen::Index T = states.cols() - 1;
+  const auto hold = static_cast<Eigen::Index>(std::ceil(rule.hold_time / dt - 1e-9));
+  const auto window = static_cast<Eigen::Index>(std::ceil(rule.final_window / dt - 1e-9));
+  auto angle = [&](Eigen::Index t) { return std::abs(angle_from_upright(states(2, t))); };
+  // First balanced: the first step that ends `hold` consecutive steps within the band.
+  Eigen::Index run = 0, balanced_at = -1;
+  for (Eigen::Index t = 0; t <= T && balanced_at < 0; ++t) {
+    run = angle(t) <= rule.balance_angle ? run + 1 : 0;
+    if (run > hold) balanced_at = t;
+  }
+  char text[200];
+  if (balanced_at < 0) return {false, "never balanced"};
+  for (Eigen::Index t = balanced_at; t <= T; ++t)
+    if (angle(t) > rule.loss_angle) {
+      std::snprintf(text, sizeof text, "balanced at %.2f s, lost at %.2f s (%.2f rad from upright)",
+                    balanced_at * dt, t * dt, angle(t));
+      return {false, text};
+    }
+  double worst = 0;
+  for (Eigen::Index t = std::max<Eigen::Index>(0, T - window); t <= T; ++t) worst = std::max(worst, angle(t));
+  if (T < window || worst > rule.balance_angle) {
+    std::snprintf(text, sizeof text, "not balanced at the end (%.2f rad from upright in the final %.2f s)",
+                  worst, rule.final_window);
+    return {false, text};
+  }
+  std::snprintf(text, sizeof text, "balanced from %.2f s to the end", balanced_at * dt);
+  return {true, text};
+}
+
+TaskOutcome quadrotor_crash_outcome(const Matrix& states, bool aborted) {
+  for (Eigen::Index t = 0; t < states.cols(); ++t)
+    if (states(2, t) < 0) return {false, "crash: below the floor (z < 0) at step " + std::to_string(t)};
+  if (aborted) return {false, "crash: the state left the finite numbers"};
+  return {true, "no crash"};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Experiment files
+
+namespace {
+
+const json& field(const json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InvalidSetting(where + "." + key, "is missing");
+  return j.at(key);
+}
+
+template <class T>
+T typed(const json& j, const std::string& name) {
+  try {
+    return j.get<T>();
+  } catch (const json::exception&) {
+    throw InvalidSetting(name, std::string("has the wrong type (got ") + j.type_name() + ")");
+  }
+}
+
+void check_keys(const json& j, const std::string& where, std::initializer_list<const char*> allowed) {
+  if (!j.is_object()) throw InvalidSetting(where, "must be a JSON object");
+  for (const auto& [key, _] : j.items())
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
+      throw InvalidSetting(where + "." + key, "is not a known field");
+}
+
+}  // namespace
+
+json shipped_experiment(const std::string& name) {
+  const char* text = name == "table1" ? kExperimentTable1 : name == "table2" ? kExperimentTable2 : nullptr;
+  if (!text) throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got '" + name + "')");
+  return json::parse(text);
+}
+
+Experiment parse_experiment(const json& j) {
+  check_keys(j, "experiment", {"name", "title", "system", "settings", "trials", "seed", "controllers", "rows",
+                               "success", "calibration", "trajectory_stride", "figure1_row", "notes"});
+  Experiment e;
+  e.source = j;
+  e.name = typed<std::string>(field(j, "name", "experiment"), "experiment.name");
+  if (e.name.empty() || e.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+    throw InvalidSetting("experiment.name", "must be lower-case letters, digits, - or _ (got '" + e.name + "')");
+  e.title = j.value("title", e.name);
+  e.system = typed<std::string>(field(j, "system", "experiment"), "experiment.system");
+  (void)make_system(e.system);
+  e.settings = j.value("settings", json::object());
+  e.trials = typed<int>(field(j, "trials", "experiment"), "experiment.trials");
+  if (e.trials < 1 || e.trials > 1000000)
+    throw InvalidSetting("experiment.trials", "must be in 1..1000000 (got " + std::to_string(e.trials) + ")");
+  e.seed = typed<std::uint64_t>(field(j, "seed", "experiment"), "experiment.seed");
+  for (const auto& c : typed<json>(field(j, "controllers", "experiment"), "experiment.controllers")) {
+    check_keys(c, "experiment.controllers[]", {"name", "settings"});
+    e.controllers.push_back({typed<std::string>(field(c, "name", "experiment.controllers[]"), "controllers[].name"),
+                             c.value("settings", json::object())});
+  }
+  auto has_controller = [&](const std::string& n) {
+    return std::any_of(e.controllers.begin(), e.controllers.end(), [&](const auto& c) { return c.name == n; });
+  };
+  if (!has_controller("new") || !has_controller("old"))
+    throw InvalidSetting("experiment.controllers", "must include the paper's two, named new and old");
+  std::set<std::string> names;
+  for (const auto& c : e.controllers)
+    if (!names.insert(c.name).second) throw InvalidSetting("experiment.controllers", "names '" + c.name + "' twice");
+  const json& rows = field(j, "rows", "experiment");
+  if (!rows.is_array() || rows.empty()) throw InvalidSetting("experiment.rows", "must be a non-empty list");
+  for (const auto& r : rows) {
+    check_keys(r, "experiment.rows[]", {"label", "settings", "paper", "trajectories"});
+    e.rows.push_back({typed<std::string>(field(r, "label", "experiment.rows[]"), "rows[].label"),
+                      r.value("settings", json::object()), r.value("paper", json()),
+                      r.value("trajectories", false)});
+  }
+  const json& success = field(j, "success", "experiment");
+  e.success_rule = typed<std::string>(field(success, "rule", "experiment.success"), "experiment.success.rule");
+  if (e.success_rule == "cartpole_balance") {
+    check_keys(success, "experiment.success", {"rule", "balance_angle", "hold_time", "loss_angle", "final_window"});
+    if (e.system != "cartpole") throw InvalidSetting("experiment.success.rule", "cartpole_balance needs the cartpole");
+    e.balance.balance_angle = success.value("balance_angle", e.balance.balance_angle);
+    e.balance.hold_time = success.value("hold_time", e.balance.hold_time);
+    e.balance.loss_angle = success.value("loss_angle", e.balance.loss_angle);
+    e.balance.final_window = success.value("final_window", e.balance.final_window);
+    for (double v : {e.balance.balance_angle, e.balance.hold_time, e.balance.loss_angle, e.balance.final_window})
+      if (!(v > 0) || !std::isfinite(v)) throw InvalidSetting("experiment.success", "angles and times must be > 0");
+  } else if (e.success_rule == "quadrotor_crash") {
+    check_keys(success, "experiment.success", {"rule"});
+    if (e.system != "quadrotor") throw InvalidSetting("experiment.success.rule", "quadrotor_crash needs the quadrotor");
+  } else {
+    throw InvalidSetting("experiment.success.rule", "must be cartpole_balance or quadrotor_crash (got '" + e.success_rule + "')");
+  }
+  const json& cal = field(j, "calibration", "experiment");
+  check_keys(cal, "experiment.calibration", {"seed", "trials", "row", "min_ess_fraction", "candidates", "rule"});
+  e.calibration_seed = typed<std::uint64_t>(field(cal, "seed", "experiment.calibration"), "calibration.seed");
+  if (e.calibration_seed == e.seed) throw InvalidSetting("experiment.calibration.seed", "must differ from experiment.seed");
+  e.calibration_trials = typed<int>(field(cal, "trials", "experiment.calibration"), "calibration.trials");
+  if (e.calibration_trials < 1 || e.calibration_trials > 10000)
+    throw InvalidSetting("experiment.calibration.trials", "must be in 1..10000");
+  e.calibration_row = cal.value("row", 0);
+  if (e.calibration_row < 0 || e.calibration_row >= static_cast<int>(e.rows.size()))
+    throw InvalidSetting("experiment.calibration.row", "must index experiment.rows");
+  e.min_ess_fraction = cal.value("min_ess_fraction", e.min_ess_fraction);
+  if (!(e.min_ess_fraction >= 0 && e.min_ess_fraction <= 1))
+    throw InvalidSetting("experiment.calibration.min_ess_fraction", "must be in [0, 1]");
+  for (const auto& c : typed<json>(field(cal, "candidates", "experiment.calibration"), "calibration.candidates")) {
+    if (!c.is_object()) throw InvalidSetting("experiment.calibration.candidates", "must be a list of objects");
+    e.candidates.push_back(c);
+  }
+  if (e.candidates.empty()) throw InvalidSetting("experiment.calibration.candidates", "must not be empty");
+  e.trajectory_stride = j.value("trajectory_stride", 5);
+  if (e.trajectory_stride < 1) throw InvalidSetting("experiment.trajectory_stride", "must be >= 1");
+  e.figure1_row = j.value("figure1_row", -1);
+  if (e.figure1_row >= static_cast<int>(e.rows.size()))
+    throw InvalidSetting("experiment.figure1_row", "must index experiment.rows");
+  // Every combination must be valid settings before any work starts.
+  const auto system = make_system(e.system);
+  for (const auto& cand : e.candidates)
+    for (const auto& row : e.rows)
+      for (const auto& ctl : e.controllers) (void)make_mpc_settings(trial_config(e, cand, row, ctl, e.seed), *system);
+  return e;
+}
+
+Config trial_config(const Experiment& e, const json& candidate, const ExperimentRow& row,
+                    const ExperimentController& controller, std::uint64_t seed) {
+  Config c = default_config(e.system);
+  for (const json* part : {&e.settings, &candidate, &row.settings, &controller.settings}) {
+    if (part->contains("system") || part->contains("seed"))
+      throw InvalidSetting("experiment.settings", "system and seed are set by the experiment, not its parts");
+    apply_json(c, *part);
+  }
+  c.seed = seed;
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One trial
+
+namespace {
+
+struct Job {
+  bool calibration = false;
+  int row = 0;  // the candidate's index in calibration
+  int trial = 0;
+  int controller = 0;
+};
+
+std::string job_key(bool calibration, int row, const std::string& controller, int trial) {
+  return std::string(calibration ? "c" : "t") + "/" + std::to_string(row) + "/" + controller + "/" + std::to_string(trial);
+}
+
+std::string trajectory_name(int row, const std::string& controller, int trial) {
+  return "trajectories/r" + std::to_string(row) + "-" + controller + "-t" + std::to_string(trial) + ".csv";
+}
+
+struct Trial {
+  json record;
+  EpisodeResult episode;
+};
+
+Trial run_trial(const Experiment& e, const System& system, const json& candidate, const ExperimentRow& row,
+                const ExperimentController& controller, int trial, std::uint64_t seed) {
+  const Config c = trial_config(e, candidate, row, controller, seed);
+  const MpcSettings settings = make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));
+  Trial t;
+  t.episode = optimized::run_episode(system, settings);
+  const EpisodeResult& ep = t.episode;
+  const TaskOutcome outcome = e.success_rule == "cartpole_balance"
+                                  ? (ep.aborted ? TaskOutcome{false, "aborted: " + ep.abort_reason}
+                                                : cartpole_balance_outcome(ep.states, c.dt, e.balance))
+                                  : quadrotor_crash_outcome(ep.states, ep.aborted);
+  int jumps = 0;
+  for (char j : ep.true_jumps) jumps += j;
+  const Vector last = ep.states.col(ep.states.cols() - 1);
+  t.record = {{"controller", controller.name},
+              {"trial", trial},
+              {"success", outcome.success},
+              {"outcome", outcome.reason},
+              {"task_success", ep.outcome.success},
+              {"task", ep.outcome.reason},
+              {"running_cost", ep.running_cost},
+              {"steps_executed", ep.controls.cols()},
+              {"true_jumps", jumps},
+              {"nonfinite_samples", ep.nonfinite_samples},
+              {"ess_min", ep.min_effective_sample_size},
+              {"ess_p10", quantile(ep.effective_sample_sizes, 0.1)},
+              {"ess_median", median(ep.effective_sample_sizes)},
+              {"ess_p90", quantile(ep.effective_sample_sizes, 0.9)},
+              {"samples", c.samples},
+              {"aborted", ep.aborted},
+              {"final_state", std::vector<double>(last.data(), last.data() + last.size())}};
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// A results folder: manifest.json, calibration.jsonl, trials.jsonl, trajectories/
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Reads the records of a .jsonl file; a last line without its newline is an interrupted append
+// and is cut off (the trial reruns); any other malformed line is refused.
+std::vector<json> read_records(const fs::path& p, bool repair) {
+  std::vector<json> records;
+  if (!fs::exists(p)) return records;
+  if (fs::is_directory(p)) throw InvalidSetting("results", "'" + p.string() + "' is a directory");
+  const std::string text = read_text(p);
+  std::size_t start = 0, line = 1;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) {
+      if (repair) fs::resize_file(p, start);
+      break;
+    }
+    try {
+      records.push_back(json::parse(text.substr(start, end - start)));
+      if (!records.back().is_object() || !records.back().contains("key")) throw std::runtime_error("no key");
+    } catch (const std::exception&) {
+      throw InvalidSetting("results", "'" + p.string() + "' line " + std::to_string(line) +
+                                          " is corrupted; delete the folder or that line to go on");
+    }
+    start = end + 1;
+    ++line;
+  }
+  return records;
+}
+
+void append_record(const fs::path& p, const json& record) {
+  const std::string line = record.dump() + "\n";
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw InvalidSetting("out", "cannot append to '" + p.string() + "'");
+  const ssize_t written = ::write(fd, line.data(), line.size());
+  const bool ok = written == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok) throw InvalidSetting("out", "cannot append to '" + p.string() + "' (disk full?)");
+}
+
+void require_writable_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InvalidSetting("out", "cannot create the folder '" + dir.string() + "'" + (ec ? ": " + ec.message() : ""));
+  const fs::path probe = dir / (".write-test." + std::to_string(::getpid()));
+  {
+    std::ofstream out(probe);
+    if (!(out << "x")) throw InvalidSetting("out", "cannot write in '" + dir.string() + "'");
+  }
+  fs::remove(probe, ec);
+}
+
+struct Shard {
+  int index = 0, count = 1;
+};
+
+Shard parse_shard(const std::string& text) {
+  if (text.empty()) return {};
+  Shard s;
+  char slash = 0;
+  std::istringstream in(text);
+  if (!(in >> s.index >> slash >> s.count) || slash != '/' || !in.eof() || s.count < 1 || s.count > 100000 ||
+      s.index < 0 || s.index >= s.count)
+    throw InvalidSetting("shard", "must be i/n with 0 <= i < n (got '" + text + "')");
+  return s;
+}
+
+// The folder's identity: the experiment without its trial count (trial t's result does not
+// depend on how many trials there are, so a folder grows from 25 to 100 trials without rerunning
+// the first 25), and the shard.
+json manifest_of(const Experiment& e, const Shard& shard) {
+  json experiment = e.source;
+  experiment.erase("trials");
+  json m = {{"format", 1}, {"experiment", experiment}};
+  if (shard.count > 1) m["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
+  return m;
+}
+
+// Creates the folder's manifest, or checks that the folder was started with the same arguments.
+void claim_folder(const fs::path& dir, const json& manifest) {
+  require_writable_folder(dir);
+  const fs::path p = dir / "manifest.json";
+  if (fs::exists(p)) {
+    json previous;
+    try {
+      previous = json::parse(read_text(p));
+    } catch (const json::exception&) {
+      throw InvalidSetting("out", "'" + p.string() + "' is corrupted; use another --out");
+    }
+    if (previous != manifest)
+      throw InvalidSetting("out", "'" + dir.string() + "' holds a run with other arguments (the experiment or "
+                                  "--shard differ); use another --out, or the same arguments to resume");
+    return;
+  }
+  write_file_atomically(p.string(), [&](std::ostream& out) { out << manifest.dump(2) << '\n'; });
+}
+
+struct Progress {
+  bool tty = false, enabled = true;
+  std::string label;
+  long total = 0, done = 0, ran = 0;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  void tick() {
+    ++done;
+    ++ran;
+    if (!tty || !enabled) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = ran / std::max(s, 1e-9);
+    const double left = (total - done) / std::max(rate, 1e-12);
+    std::fprintf(stderr, "\r%s: %ld/%ld trials, %.2f/s, %02d:%02d:%02d left   ", label.c_str(), done, total, rate,
+                 static_cast<int>(left / 3600), static_cast<int>(left / 60) % 60, static_cast<int>(left) % 60);
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+  void line(const std::string& text) const {
+    if (!enabled) return;
+    if (tty) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "%s\n", text.c_str());
+  }
+};
+
+const ExperimentController& controller_named(const Experiment& e, const std::string& name) {
+  for (const auto& c : e.controllers)
+    if (c.name == name) return c;
+  throw InvalidSetting("controller", "no controller named '" + name + "'");
+}
+
+// The calibration's candidates: per candidate and controller, successes and median ESS.
+struct CandidateSummary {
+  std::map<std::string, int> successes;
+  std::map<std::string, double> ess_fraction;  // median over trials of the per-trial median ESS / M
+  double min_ess_fraction = 0;
+  int total = 0;
+};
+
+std::vector<std::string> calibrated_controllers() { return {"new", "old"}; }
+
+std::vector<CandidateSummary> summarize_calibration(const Experiment& e, const std::map<std::string, json>& done) {
+  std::vector<CandidateSummary> out(e.candidates.size());
+  for (std::size_t k = 0; k < e.candidates.size(); ++k) {
+    out[k].min_ess_fraction = 1e300;
+    for (const auto& name : calibrated_controllers()) {
+      std::vector<double> ess;
+      int s = 0;
+      for (int t = 0; t < e.calibration_trials; ++t) {
+        const json& r = done.at(job_key(true, static_cast<int>(k), name, t));
+        s += r["success"].get<bool>() && r["task_success"].get<bool>();
+        ess.push_back(r["ess_median"].get<double>() / r["samples"].get<double>());
+      }
+      out[k].successes[name] = s;
+      out[k].ess_fraction[name] = median(ess);
+      out[k].min_ess_fraction = std::min(out[k].min_ess_fraction, median(ess));
+      out[k].total += s;
+    }
+  }
+  return out;
+}
+
+// The written rule (experiments/*.json "calibration.rule"): candidates whose median ESS is at
+// least min_ess_fraction of M for both controllers are eligible (all are, if none is); of
+// those, the most successes of new + old on the calibration row; ties: the larger ESS, then
+// the earlier candidate.
+int choose_candidate(const Experiment& e, const std::vector<CandidateSummary>& s, bool* collapsed) {
+  std::vector<int> eligible;
+  for (std::size_t k = 0; k < s.size(); ++k)
+    if (s[k].min_ess_fraction >= e.min_ess_fraction) eligible.push_back(static_cast<int>(k));
+  *collapsed = eligible.empty();
+  if (eligible.empty())
+    for (std::size_t k = 0; k < s.size(); ++k) eligible.push_back(static_cast<int>(k));
+  int best = eligible[0];
+  for (int k : eligible)
+    if (s[k].total > s[best].total || (s[k].total == s[best].total && s[k].min_ess_fraction > s[best].min_ess_fraction))
+      best = k;
+  return best;
+}
+
+std::string fmt(const char* format, double a) {
+  char b[64];
+  std::snprintf(b, sizeof b, format, a);
+  return b;
+}
+
+std::string percent(int k, int n) { return fmt("%.0f%%", 100.0 * k / n); }
+
+// Roll angle of the quadrotor's quaternion (w, x, y, z) at states 6..9.
+double roll_of(const Vector& s) {
+  return std::atan2(2.0 * (s[6] * s[7] + s[8] * s[9]), 1.0 - 2.0 * (s[7] * s[7] + s[8] * s[8]));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Running an experiment into its folder
+
+namespace {
+
+struct Folder {
+  fs::path dir;
+  std::map<std::string, json> done;  // key -> record
+};
+
+Folder load_folder(const fs::path& dir, bool repair) {
+  Folder f;
+  f.dir = dir;
+  for (const char* file : {"calibration.jsonl", "trials.jsonl"})
+    for (auto& r : read_records(dir / file, repair)) f.done[r["key"].get<std::string>()] = r;
+  return f;
+}
+
+// Shard i of n owns the (row, trial) pairs whose index t·rows + r is i modulo n: a function of
+// the pair alone (not of the trial count), consecutive pairs in different shards.
+bool owned(const Shard& shard, int row, int trial, int rows) {
+  return (static_cast<long long>(trial) * rows + row) % shard.count == shard.index;
+}
+
+// Runs every job of `phase` that the folder does not hold and the shard owns.
+void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen, const Shard& shard,
+              Progress& progress) {
+  const auto system = make_system(e.system);
+  const int rows = calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size());
+  const int trials = calibration ? e.calibration_trials : e.trials;
+  std::vector<std::string> names;
+  if (calibration)
+    names = calibrated_controllers();
+  else
+    for (const auto& c : e.controllers) names.push_back(c.name);
+  const fs::path file = folder.dir / (calibration ? "calibration.jsonl" : "trials.jsonl");
+  fs::path timing = folder.dir / "timing.jsonl";
+  for (int r = 0; r < rows; ++r) {
+    const ExperimentRow& row = calibration ? e.rows[e.calibration_row] : e.rows[r];
+    const json& candidate = calibration ? e.candidates[r] : e.candidates[chosen];
+    for (int t = 0; t < trials; ++t) {
+      // Calibration runs whole in every shard (it is small, and every shard needs its choice).
+      if (!calibration && !owned(shard, r, t, rows)) continue;
+      for (const auto& name : names) {
+        const std::string key = job_key(calibration, r, name, t);
+        const bool wants_trajectory = !calibration && row.trajectories;
+        if (folder.done.count(key) && (!wants_trajectory || fs::exists(folder.dir / trajectory_name(r, name, t)))) {
+          continue;
+        }
+        const auto start = std::chrono::steady_clock::now();
+        Trial trial = run_trial(e, *system, candidate, row, controller_named(e, name), t,
+                                calibration ? e.calibration_seed : e.seed);
+        json record = {{"key", key}, {"phase", calibration ? "calibration" : "table"}, {"row", r}};
+        record.update(trial.record);
+        if (wants_trajectory) {
+          fs::create_directories(folder.dir / "trajectories");
+          const Config c = trial_config(e, candidate, row, controller_named(e, name), e.seed);
+          write_file_atomically((folder.dir / trajectory_name(r, name, t)).string(), [&](std::ostream& out) {
+            out << "t";
+            for (const auto& s : system->state_names()) out << ',' << s;
+            out << '\n';
+            const Matrix& x = trial.episode.states;
+            for (Eigen::Index k = 0; k < x.cols(); k += e.trajectory_stride) {
+              out << k * c.dt;
+              for (Eigen::Index i = 0; i < x.rows(); ++i) out << ',' << x(i, k);
+              out << '\n';
+            }
+          });
+        }
+        if (!folder.done.count(key)) append_record(file, record);
+        folder.done[key] = record;
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        append_record(timing, {{"key", key}, {"seconds", seconds}, {"threads", omp_get_max_threads()}});
+        progress.tick();
+      }
+    }
+    if (!progress.tty) {
+      std::string text = "[" + e.name + "] " + (calibration ? "calibration candidate " : "row ") +
+                         std::to_string(r + 1) + "/" + std::to_string(rows) + " done" +
+                         (calibration ? " (" + e.candidates[r].dump() + ")" : " (" + e.rows[r].label + ")");
+      progress.line(text);
+    }
+  }
+}
+
+long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
+  long n = 0;
+  for (int k = 0; k < static_cast<int>(e.candidates.size()); ++k)
+    for (int t = 0; t < e.calibration_trials; ++t)
+      for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, k, name, t));
+  for (int r = 0; r < static_cast<int>(e.rows.size()); ++r)
+    for (int t = 0; t < e.trials; ++t)
+      if (owned(shard, r, t, static_cast<int>(e.rows.size())))
+        for (const auto& c : e.controllers) n += !f.done.count(job_key(false, r, c.name, t));
+  return n;
+}
+
+// Records in canonical order (phase, row, trial, controller as listed): the order one
+// uninterrupted process appends them in; a merge or a resume writes the same bytes.
+std::vector<const json*> canonical(const Experiment& e, const std::map<std::string, json>& done, bool calibration) {
+  std::vector<const json*> out;
+  const int rows = calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size());
+  const int trials = calibration ? e.calibration_trials : e.trials;
+  std::vector<std::string> names;
+  if (calibration)
+    names = calibrated_controllers();
+  else
+    for (const auto& c : e.controllers) names.push_back(c.name);
+  for (int r = 0; r < rows; ++r)
+    for (int t = 0; t < trials; ++t)
+      for (const auto& n : names) {
+        auto it = done.find(job_key(calibration, r, n, t));
+        if (it != done.end()) out.push_back(&it->second);
+      }
+  return out;
+}
+
+// Rewrites calibration.jsonl and trials.jsonl with every record held, in canonical order over
+// all trial indices present.
+void rewrite_canonically(const Experiment& e, const Folder& f) {
+  Experiment all = e;
+  all.trials = 0;
+  for (const auto& [key, r] : f.done)
+    if (r["phase"] == "table") all.trials = std::max(all.trials, r["trial"].get<int>() + 1);
+  for (const bool cal : {true, false}) {
+    const fs::path p = f.dir / (cal ? "calibration.jsonl" : "trials.jsonl");
+    std::string text;
+    for (const json* r : canonical(all, f.done, cal)) text += r->dump() + "\n";
+    if (fs::exists(p) && read_text(p) == text) continue;
+    write_file_atomically(p.string(), [&](std::ostream& os) { os << text; });
+  }
+}
+
+bool complete(const Experiment& e, const std::map<std::string, json>& done) {
+  return canonical(e, done, true).size() == e.candidates.size() * calibrated_controllers().size() * e.calibration_trials &&
+         canonical(e, done, false).size() == e.rows.size() * e.controllers.size() * e.trials;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The report
+
+namespace {
+
+struct Cell {
+  int successes = 0, trials = 0, task_successes = 0;
+  double mean_cost = 0, ess_p10 = 0, ess_median = 0, ess_p90 = 0, mean_jumps = 0;
+  long long nonfinite = 0;
+  int aborted = 0;
+};
+
+Cell cell_of(const Experiment& e, const std::map<std::string, json>& done, int r, const std::string& name) {
+  Cell c;
+  std::vector<double> ess;
+  for (int t = 0; t < e.trials; ++t) {
+    const json& rec = done.at(job_key(false, r, name, t));
+    c.successes += rec["success"].get<bool>();
+    c.task_successes += rec["task_success"].get<bool>();
+    c.mean_cost += rec["running_cost"].get<double>() / e.trials;
+    c.mean_jumps += rec["true_jumps"].get<double>() / e.trials;
+    c.nonfinite += rec["nonfinite_samples"].get<long long>();
+    c.aborted += rec["aborted"].get<bool>();
+    ess.push_back(100.0 * rec["ess_median"].get<double>() / rec["samples"].get<double>());
+  }
+  c.trials = e.trials;
+  c.ess_p10 = quantile(ess, 0.1);
+  c.ess_median = median(ess);
+  c.ess_p90 = quantile(ess, 0.9);
+  return c;
+}
+
+struct Pairing {
+  int only_first = 0, only_old = 0;
+  double p = 1;
+};
+
+Pairing pair_with_old(const Experiment& e, const std::map<std::string, json>& done, int r, const std::string& name) {
+  Pairing p;
+  for (int t = 0; t < e.trials; ++t) {
+    const bool a = done.at(job_key(false, r, name, t))["success"].get<bool>();
+    const bool b = done.at(job_key(false, r, "old", t))["success"].get<bool>();
+    p.only_first += a && !b;
+    p.only_old += b && !a;
+  }
+  p.p = mcnemar_p_value(p.only_first, p.only_old);
+  return p;
+}
+
+double setting_number(const Experiment& e, const ExperimentRow& row, const std::string& key) {
+  const Config c = trial_config(e, e.candidates[0], row, e.controllers[0], e.seed);
+  const json j = to_json(c);
+  const json& v = j.at(key);
+  return v.is_number() ? v.get<double>() : v.at(0).get<double>();
+}
+
+// Total variance (Fig. 6) and the mean and 95 % band (Figs. 2-5) over the kept trajectories.
+struct Bands {
+  std::vector<std::string> names;
+  std::vector<double> time;
+  Matrix mean, sd;  // (states + roll) x time
+  double total_variance = 0;
+};
+
+Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::string& controller) {
+  Bands b;
+  std::vector<Matrix> runs;
+  for (int t = 0; t < e.trials; ++t) {
+    std::vector<std::string> header;
+    Matrix m;
+    try {
+      m = read_numeric_csv((dir / trajectory_name(r, controller, t)).string(), &header);
+    } catch (const InvalidSetting&) {
+      throw InvalidSetting("results", "the trajectory of row " + std::to_string(r) + ", " + controller + ", trial " +
+                                          std::to_string(t) + " is missing or unreadable in '" + dir.string() + "'");
+    }
+    if (b.names.empty()) b.names.assign(header.begin() + 1, header.end());
+    runs.push_back(m);
+  }
+  const Eigen::Index T = std::min_element(runs.begin(), runs.end(), [](const Matrix& a, const Matrix& c) {
+                           return a.rows() < c.rows();
+                         })->rows();
+  const Eigen::Index n = runs[0].cols() - 1;
+  const bool roll = e.system == "quadrotor";
+  const Eigen::Index k = n + (roll ? 1 : 0);
+  if (roll) b.names.push_back("roll");
+  b.mean = Matrix::Zero(k, T);
+  b.sd = Matrix::Zero(k, T);
+  for (Eigen::Index t = 0; t < T; ++t) b.time.push_back(runs[0](t, 0));
+  const double K = static_cast<double>(runs.size());
+  for (Eigen::Index t = 0; t < T; ++t) {
+    for (Eigen::Index i = 0; i < k; ++i) {
+      double sum = 0, sum2 = 0;
+      for (const Matrix& m : runs) {
+        const Vector s = m.row(t).segment(1, n).transpose();
+        const double v = i < n ? s[i] : roll_of(s);
+        sum += v;
+        sum2 += v * v;
+      }
+      const double mean = sum / K;
+      const double var = K > 1 ? std::max(0.0, (sum2 - K * mean * mean) / (K - 1)) : 0.0;
+      b.mean(i, t) = mean;
+      b.sd(i, t) = std::sqrt(var);
+      if (i < n) b.total_variance += var;  // the states only, not the derived roll
+    }
+  }
+  return b;
+}
+
+std::string provenance_line() {
+  return std::string("commit ") + MPPI_JUMP_GIT_COMMIT + ", g++ " + __VERSION__ + ", flags `" + MPPI_JUMP_CXX_FLAGS +
+         "`, implementation optimized (bit-identical to reference/, tests/crosscheck)";
+}
+
+// Writes report.md, summary.json, trials.csv and the figure data into `dir`.
+void write_report(const Experiment& e, const fs::path& dir, const std::map<std::string, json>& done) {
+  const auto cal = summarize_calibration(e, done);
+  bool collapsed = false;
+  const int chosen = choose_candidate(e, cal, &collapsed);
+  std::ostringstream md;
+  json summary = {{"experiment", e.name}, {"trials", e.trials}, {"chosen_candidate", chosen}, {"candidate", e.candidates[chosen]},
+                  {"weights_collapse_everywhere", collapsed}, {"rows", json::array()}};
+  md << "# " << e.title << "\n\n";
+  md << "Generated by `mppi-jump reproduce` from the per-trial records beside this file (`trials.jsonl`); every "
+        "number below is recomputed from them by `tests/reproduce/check_report.py`.\n\n";
+  md << "- Experiment `" << e.name << "`: system " << e.system << ", " << e.trials << " trials per row and controller, "
+     << "seed " << e.seed << " (trial t: the true system's streams are keyed by (seed, t), the same for every row "
+     << "and controller, so rows and controllers face common disturbances; the sampler's seed is "
+     << "splitmix64(splitmix64(seed) + t)).\n";
+  md << "- Success rule: ";
+  if (e.success_rule == "cartpole_balance")
+    md << "balanced (within " << e.balance.balance_angle << " rad of upright for " << e.balance.hold_time
+       << " s), never afterwards beyond " << fmt("%.3g", e.balance.loss_angle) << " rad (the pole fell: the paper's "
+       << "failure after a noise spike), and within " << e.balance.balance_angle << " rad through the final "
+       << e.balance.final_window << " s.\n";
+  else
+    md << "no crash; a crash is the vehicle below the floor (z < 0) at any step or a state that left the finite "
+          "numbers (the paper counts crash runs). The distance to the target at the end is not part of it.\n";
+  md << "- Build: " << provenance_line() << ".\n";
+  md << "- Machine, threads and wall time: `provenance.json` (kept out of this file so that a resumed or "
+        "sharded run writes it byte for byte).\n\n";
+
+  // Calibration.
+  md << "## Calibration\n\n";
+  md << "The paper does not state " << "these settings; candidates were run on calibration seed "
+     << e.calibration_seed << " (" << e.calibration_trials << " trials each, row \"" << e.rows[e.calibration_row].label
+     << "\"), which the reported trials never use. Rule: " << e.source["calibration"].value("rule", std::string()) << "\n\n";
+  md << "| # | candidate | new successes | old successes | median ESS new | median ESS old | |\n|---|---|---|---|---|---|---|\n";
+  json cal_json = json::array();
+  for (std::size_t k = 0; k < cal.size(); ++k) {
+    md << "| " << k << " | `" << e.candidates[k].dump() << "` | " << cal[k].successes.at("new") << "/"
+       << e.calibration_trials << " | " << cal[k].successes.at("old") << "/" << e.calibration_trials << " | "
+       << fmt("%.1f%%", 100 * cal[k].ess_fraction.at("new")) << " | " << fmt("%.1f%%", 100 * cal[k].ess_fraction.at("old"))
+       << " | " << (static_cast<int>(k) == chosen ? "**chosen**" : "") << " |\n";
+    cal_json.push_back({{"candidate", e.candidates[k]}, {"successes", cal[k].successes},
+                        {"median_ess_fraction", cal[k].ess_fraction}});
+  }
+  summary["calibration"] = cal_json;
+  md << "\nESS is the effective sample size 1/Σw² of an iteration as a share of M: the median over an episode's "
+        "iterations, then the median over the trials.";
+  if (collapsed)
+    md << " **No candidate reaches " << fmt("%.0f%%", 100 * e.min_ess_fraction)
+       << " for both controllers: the weights collapse onto a few samples in every candidate.**";
+  md << "\n\n";
+
+  // Results.
+  md << "## Results\n\n";
+  md << "Success counts with 95 % Wilson intervals; McNemar: the exact two-sided test of each controller against old "
+        "on the paired trials (b = only it succeeded, c = only old did).\n\n";
+  md << "| row | paper new | paper old |";
+  for (const auto& c : e.controllers) md << " " << c.name << " |";
+  for (const auto& c : e.controllers)
+    if (c.name != "old") md << " " << c.name << " vs old: b, c, p |";
+  md << " median ESS (% of M) new / old |\n|---|---|---|";
+  for (std::size_t i = 0; i < e.controllers.size() * 2; ++i) md << "---|";
+  md << "\n";
+  std::vector<std::map<std::string, Cell>> cells(e.rows.size());
+  for (std::size_t r = 0; r < e.rows.size(); ++r) {
+    const ExperimentRow& row = e.rows[r];
+    json row_json = {{"label", row.label}, {"paper", row.paper}, {"controllers", json::object()}};
+    auto paper = [&](const char* n) {
+      return row.paper.is_object() && row.paper.contains(n) ? fmt("%.0f%%", row.paper[n].get<double>()) : std::string("–");
+    };
+    md << "| " << row.label << " | " << paper("new") << " | " << paper("old") << " |";
+    for (const auto& c : e.controllers) {
+      const Cell cell = cell_of(e, done, static_cast<int>(r), c.name);
+      cells[r][c.name] = cell;
+      const auto ci = wilson_interval(cell.successes, cell.trials);
+      md << " " << cell.successes << "/" << cell.trials << " [" << fmt("%.2f", ci.first) << ", " << fmt("%.2f", ci.second)
+         << "] |";
+      row_json["controllers"][c.name] = {{"successes", cell.successes}, {"trials", cell.trials},
+                                         {"wilson95", {ci.first, ci.second}}, {"mean_running_cost", cell.mean_cost},
+                                         {"ess_percent", {cell.ess_p10, cell.ess_median, cell.ess_p90}},
+                                         {"mean_true_jumps", cell.mean_jumps}, {"nonfinite_samples", cell.nonfinite},
+                                         {"task_successes", cell.task_successes},
+                                         {"aborted", cell.aborted}};
+    }
+    for (const auto& c : e.controllers) {
+      if (c.name == "old") continue;
+      const Pairing p = pair_with_old(e, done, static_cast<int>(r), c.name);
+      md << " " << p.only_first << ", " << p.only_old << ", " << fmt("%.3g", p.p) << " |";
+      row_json["controllers"][c.name]["mcnemar_vs_old"] = {{"b", p.only_first}, {"c", p.only_old}, {"p", p.p}};
+    }
+    md << " " << fmt("%.1f", cells[r]["new"].ess_median) << " / " << fmt("%.1f", cells[r]["old"].ess_median) << " |\n";
+    summary["rows"].push_back(row_json);
+  }
+
+  md << "\n### Effective sample size per row and controller\n\n"
+        "10th percentile, median and 90th percentile over the trials of each episode's median ESS, in % of M.\n\n"
+        "| row |";
+  for (const auto& c : e.controllers) md << " " << c.name << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
+  md << "\n";
+  for (std::size_t r = 0; r < e.rows.size(); ++r) {
+    md << "| " << e.rows[r].label << " |";
+    for (const auto& c : e.controllers) {
+      const Cell& cell = cells[r][c.name];
+      md << " " << fmt("%.1f", cell.ess_p10) << " / " << fmt("%.1f", cell.ess_median) << " / " << fmt("%.1f", cell.ess_p90)
+         << " |";
+    }
+    md << "\n";
+  }
+
+  md << "\n### The system's own task rule\n\nSuccesses under `" << e.system
+     << "`'s evaluate_task (cart pole: upright through the final second; quadrotor: no crash and within 1 m of the "
+        "target at the end), beside the table's rule above.\n\n| row |";
+  for (const auto& c : e.controllers) md << " " << c.name << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
+  md << "\n";
+  for (std::size_t r = 0; r < e.rows.size(); ++r) {
+    md << "| " << e.rows[r].label << " |";
+    for (const auto& c : e.controllers) md << " " << cells[r][c.name].task_successes << "/" << e.trials << " |";
+    md << "\n";
+  }
+
+  // Findings of the paper, checked.
+  md << "\n## The paper's findings, checked\n\n";
+  json verdicts = json::array();
+  auto verdict = [&](const std::string& finding, bool confirmed, const std::string& evidence) {
+    md << "- **" << finding << "**: " << (confirmed ? "confirmed" : "not confirmed") << ". " << evidence << "\n";
+    verdicts.push_back({{"finding", finding}, {"confirmed", confirmed}, {"evidence", evidence}});
+  };
+  {
+    int ge = 0, better = 0, worse = 0;
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      ge += cells[r]["new"].successes >= cells[r]["old"].successes;
+      const Pairing p = pair_with_old(e, done, static_cast<int>(r), "new");
+      better += p.p < 0.05 && p.only_first > p.only_old;
+      worse += p.p < 0.05 && p.only_old > p.only_first;
+    }
+    verdict("New MPPI succeeds at least as often as old in every row", ge == static_cast<int>(e.rows.size()),
+            "new >= old in " + std::to_string(ge) + " of " + std::to_string(e.rows.size()) +
+                " rows; McNemar p < 0.05 in favour of new in " + std::to_string(better) + ", of old in " +
+                std::to_string(worse) + ".");
+  }
+  // Monotone trends: group the rows by every setting but the one that varies.
+  auto trend = [&](const std::string& key, const std::string& other, const std::string& text) {
+    std::map<std::pair<double, double>, std::vector<std::pair<double, int>>> groups;
+    for (std::size_t r = 0; r < e.rows.size(); ++r)
+      groups[{setting_number(e, e.rows[r], other), setting_number(e, e.rows[r], "samples")}].push_back(
+          {setting_number(e, e.rows[r], key), static_cast<int>(r)});
+    for (const std::string name : {"old", "new"}) {
+      bool any = false, monotone = true;
+      std::string evidence;
+      for (auto& [g, members] : groups) {
+        if (members.size() < 2) continue;
+        any = true;
+        std::sort(members.begin(), members.end());
+        evidence += "at " + other + " " + fmt("%g", g.first) + ", M " + fmt("%g", g.second) + ": failures";
+        int last = -1, first = -1;
+        for (const auto& [v, r] : members) {
+          const int failures = cells[r][name].trials - cells[r][name].successes;
+          evidence += " " + std::to_string(failures) + " (" + key + " " + fmt("%g", v) + ")";
+          monotone &= failures >= last;
+          if (first < 0) first = failures;
+          last = failures;
+        }
+        monotone &= last > first;
+        evidence += "; ";
+      }
+      if (any)
+        verdict(name + " MPPI fails more often as " + text + " grows", monotone,
+                evidence + "confirmed means never fewer failures at a larger value, and more at the largest than at the smallest.");
+    }
+  };
+  trend("sigma_j", "nu", "the jump amplitude Σ_J");
+  trend("nu", "sigma_j", "the jump rate ν");
+
+  // Figures 2-6: bands and total variance of the rows that kept trajectories.
+  bool any_traj = false;
+  std::ofstream* none = nullptr;
+  (void)none;
+  std::ostringstream bands_csv, tv_csv;
+  bands_csv << "row,label,samples,controller,state,t,mean,lower,upper\n";
+  tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance\n";
+  std::map<std::string, double> tv;
+  for (std::size_t r = 0; r < e.rows.size(); ++r) {
+    if (!e.rows[r].trajectories) continue;
+    any_traj = true;
+    for (const auto& c : e.controllers) {
+      const Bands b = bands_of(e, dir, static_cast<int>(r), c.name);
+      const double samples = setting_number(e, e.rows[r], "samples");
+      for (std::size_t i = 0; i < b.names.size(); ++i)
+        for (std::size_t t = 0; t < b.time.size(); ++t) {
+          const double m = b.mean(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(t));
+          const double h = 1.959963984540054 * b.sd(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(t));
+          bands_csv << r << ",\"" << e.rows[r].label << "\"," << samples << ',' << c.name << ',' << b.names[i] << ','
+                    << fmt("%.6g", b.time[t]) << ',' << fmt("%.9g", m) << ',' << fmt("%.9g", m - h) << ','
+                    << fmt("%.9g", m + h) << '\n';
+        }
+      tv_csv << r << ",\"" << e.rows[r].label << "\"," << samples << ',' << setting_number(e, e.rows[r], "sigma_j") << ','
+             << setting_number(e, e.rows[r], "nu") << ',' << c.name << ',' << fmt("%.9g", b.total_variance) << '\n';
+      tv[std::to_string(r) + "/" + c.name] = b.total_variance;
+      summary["rows"][r]["controllers"][c.name]["total_variance"] = b.total_variance;
+    }
+  }
+  if (any_traj) {
+    write_file_atomically((dir / "bands.csv").string(), [&](std::ostream& out) { out << bands_csv.str(); });
+    write_file_atomically((dir / "total_variance.csv").string(), [&](std::ostream& out) { out << tv_csv.str(); });
+    // More samples, lower variance (Fig. 6): pairs of kept rows that differ only in M.
+    md << "\n### Total variance (Fig. 6)\n\nΣ over states and kept time points (every " << e.trajectory_stride
+       << " steps) of the variance over trials.\n\n| row | M |";
+    for (const auto& c : e.controllers) md << " " << c.name << " |";
+    md << "\n|---|---|";
+    for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
+    md << "\n";
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      if (!e.rows[r].trajectories) continue;
+      md << "| " << e.rows[r].label << " | " << setting_number(e, e.rows[r], "samples") << " |";
+      for (const auto& c : e.controllers) md << " " << fmt("%.4g", tv[std::to_string(r) + "/" + c.name]) << " |";
+      md << "\n";
+    }
+    md << "\n";
+    for (const std::string name : {"new", "old"}) {
+      int pairs = 0, lower = 0;
+      std::string evidence;
+      for (std::size_t a = 0; a < e.rows.size(); ++a)
+        for (std::size_t b = 0; b < e.rows.size(); ++b) {
+          if (!e.rows[a].trajectories || !e.rows[b].trajectories) continue;
+          if (setting_number(e, e.rows[a], "sigma_j") != setting_number(e, e.rows[b], "sigma_j") ||
+              setting_number(e, e.rows[a], "nu") != setting_number(e, e.rows[b], "nu") ||
+              !(setting_number(e, e.rows[a], "samples") < setting_number(e, e.rows[b], "samples")))
+            continue;
+          ++pairs;
+          const double va = tv[std::to_string(a) + "/" + name], vb = tv[std::to_string(b) + "/" + name];
+          lower += vb < va;
+          evidence += e.rows[a].label + " → " + e.rows[b].label + ": " + fmt("%.4g", va) + " → " + fmt("%.4g", vb) + "; ";
+        }
+      if (pairs) verdict(name + " MPPI: more samples lower the total variance", lower == pairs, evidence);
+    }
+  }
+  summary["verdicts"] = verdicts;
+
+  md << "\n## Settings of every trial\n\nThe chosen candidate merged into the experiment's settings (then each row's and "
+        "controller's own):\n\n```json\n"
+     << to_json(trial_config(e, e.candidates[chosen], e.rows[0], controller_named(e, "new"), e.seed)).dump(1)
+     << "\n```\n\nRows and controllers as in the experiment file:\n\n```json\n"
+     << json({{"rows", e.source["rows"]}, {"controllers", e.source["controllers"]}}).dump(1) << "\n```\n";
+
+  write_file_atomically((dir / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(1) << '\n'; });
+  write_file_atomically((dir / "trials.csv").string(), [&](std::ostream& out) {
+    out << "row,label,controller,trial,success,outcome,running_cost,true_jumps,ess_median,samples,aborted\n";
+    for (const json* r : canonical(e, done, false)) {
+      const int row = (*r)["row"];
+      out << row << ",\"" << e.rows[row].label << "\"," << (*r)["controller"].get<std::string>() << ','
+          << (*r)["trial"].get<int>() << ',' << int((*r)["success"].get<bool>()) << ",\""
+          << (*r)["outcome"].get<std::string>() << "\"," << (*r)["running_cost"].dump() << ',' << (*r)["true_jumps"].dump()
+          << ',' << (*r)["ess_median"].dump() << ',' << (*r)["samples"].dump() << ',' << int((*r)["aborted"].get<bool>())
+          << '\n';
+    }
+  });
+
+  // Figure 1: one trial of the chosen row where old fails and new does not, rerun in full
+  // (each trial is a pure function of its key, so the rerun is that trial bit for bit).
+  if (e.figure1_row >= 0) {
+    const int r = e.figure1_row;
+    int pick = -1;
+    std::string why;
+    for (int t = 0; t < e.trials && pick < 0; ++t)
+      if (!done.at(job_key(false, r, "old", t))["success"].get<bool>() && done.at(job_key(false, r, "new", t))["success"].get<bool>())
+        pick = t, why = "the first trial where old failed and new succeeded";
+    for (int t = 0; t < e.trials && pick < 0; ++t)
+      if (!done.at(job_key(false, r, "old", t))["success"].get<bool>()) pick = t, why = "the first trial where old failed";
+    if (pick < 0) pick = 0, why = "old never failed in this row; trial 0";
+    const auto system = make_system(e.system);
+    for (const std::string name : {"new", "old"}) {
+      const Trial t = run_trial(e, *system, e.candidates[chosen], e.rows[r], controller_named(e, name), pick, e.seed);
+      if (t.record["success"] != done.at(job_key(false, r, name, pick))["success"] ||
+          t.record["running_cost"] != done.at(job_key(false, r, name, pick))["running_cost"])
+        throw NumericalError("figure 1: rerunning trial " + std::to_string(pick) + " did not give its recorded result");
+      const Config c = trial_config(e, e.candidates[chosen], e.rows[r], controller_named(e, name), e.seed);
+      write_file_atomically((dir / ("figure1_" + name + ".csv")).string(),
+                            [&](std::ostream& out) { write_episode_csv(out, *system, t.episode, c.dt); });
+    }
+    md << "\n## Figure 1\n\nRow \"" << e.rows[r].label << "\", trial " << pick << " (" << why << "): new — "
+       << done.at(job_key(false, r, "new", pick))["outcome"].get<std::string>() << "; old — "
+       << done.at(job_key(false, r, "old", pick))["outcome"].get<std::string>() << ".\n";
+    summary["figure1"] = {{"row", r}, {"trial", pick}, {"why", why}};
+    write_file_atomically((dir / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(1) << '\n'; });
+  }
+  write_file_atomically((dir / "report.md").string(), [&](std::ostream& out) { out << md.str(); });
+}
+
+void write_provenance(const fs::path& dir, const std::vector<fs::path>& sources) {
+  double seconds = 0;
+  long trials = 0;
+  std::set<int> threads;
+  for (const auto& s : sources)
+    for (const json& r : read_records(s / "timing.jsonl", false)) {
+      seconds += r["seconds"].get<double>();
+      ++trials;
+      threads.insert(r["threads"].get<int>());
+    }
+  const json p = {{"commit", MPPI_JUMP_GIT_COMMIT},
+                  {"compiler", std::string("g++ ") + __VERSION__},
+                  {"flags", MPPI_JUMP_CXX_FLAGS},
+                  {"cpu", cpu_model()},
+                  {"instruction_set", optimized::instruction_set()},
+                  {"vector_lanes", optimized::vector_lanes()},
+                  {"threads_used", std::vector<int>(threads.begin(), threads.end())},
+                  {"episodes_timed", trials},
+                  {"episode_seconds_total", seconds},
+                  {"note", "episode_seconds_total sums the wall time of every episode run (reruns after an "
+                           "interruption included), over every shard merged"}};
+  write_file_atomically((dir / "provenance.json").string(), [&](std::ostream& out) { out << p.dump(1) << '\n'; });
+}
+
+void draw_figures(const fs::path& out) {
+  const std::string script = std::string(MPPI_JUMP_SOURCE_DIR) + "/scripts/figures.py";
+  if (!fs::exists(script)) throw InvalidSetting("figures", "the figure script '" + script + "' is missing");
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out.string() + "'";
+  const int status = std::system(cmd.c_str());
+  if (status != 0)
+    throw InvalidSetting("figures", "drawing failed (" + cmd + "); the data are saved, rerun `mppi-jump reproduce "
+                                    "figures --out " + out.string() + "` once python3-matplotlib is installed");
+}
+
+// The trial count of merged records: one more than the largest trial index present.
+int shipped_or_recorded_trials(const std::map<std::string, json>& done) {
+  int k = 0;
+  for (const auto& [key, r] : done)
+    if (r["phase"] == "table") k = std::max(k, r["trial"].get<int>() + 1);
+  return std::max(k, 1);
+}
+
+Experiment load_experiment(const ReproduceOptions& o, const std::string& target) {
+  json j;
+  if (!o.experiment_file.empty()) {
+    require_readable_file("experiment", o.experiment_file);
+    std::ifstream in(o.experiment_file);
+    if (!in) throw InvalidSetting("experiment", "cannot read '" + o.experiment_file + "'");
+    try {
+      j = json::parse(in);
+    } catch (const std::exception& err) {
+      throw InvalidSetting("experiment", "'" + o.experiment_file + "' is not valid JSON: " + err.what());
+    }
+  } else {
+    j = shipped_experiment(target);
+  }
+  if (o.trials > 0) j["trials"] = o.trials;
+  return parse_experiment(j);
+}
+
+}  // namespace
+
+int run_reproduce(const ReproduceOptions& o) {
+  if (o.targets.empty()) throw InvalidSetting("target", "name table1, table2, figures, all or merge");
+  if (o.trials < 0 || o.trials > 1000000) throw InvalidSetting("trials", "must be in 1..1000000");
+  const Shard shard = parse_shard(o.shard);
+  const fs::path out = o.out;
+  Progress progress;
+  progress.tty = ::isatty(STDERR_FILENO);
+
+  std::vector<std::string> tables;
+  bool figures = false, merge = false;
+  for (const auto& t : o.targets) {
+    if (t == "table1" || t == "table2") tables.push_back(t);
+    else if (t == "all") tables = {"table1", "table2"}, figures = true;
+    else if (t == "figures") figures = true;
+    else if (t == "merge") merge = true;
+    else throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got '" + t + "')");
+  }
+  if (!o.experiment_file.empty()) {
+    if (tables.size() > 1 || figures) throw InvalidSetting("experiment", "runs one experiment: give one target, table1");
+    if (tables.empty() && !merge) tables = {"table1"};
+  }
+  if (merge) {
+    if (o.merge_from.empty()) throw InvalidSetting("from", "merge needs the shard folders (--from DIR, repeated)");
+    if (shard.count > 1) throw InvalidSetting("shard", "merge joins shards; it is not one");
+    // Every experiment any shard holds.
+    std::set<std::string> names;
+    for (const auto& s : o.merge_from) {
+      if (!fs::is_directory(s)) throw InvalidSetting("from", "'" + s + "' is not a folder");
+      for (const auto& d : fs::directory_iterator(s))
+        if (fs::exists(d.path() / "manifest.json")) names.insert(d.path().filename().string());
+    }
+    if (names.empty()) throw InvalidSetting("from", "no experiment folders (with manifest.json) in the given folders");
+    for (const auto& name : names) {
+      json experiment;
+      int count = 0;
+      std::set<int> seen;
+      Folder merged;
+      std::vector<fs::path> sources;
+      for (const auto& s : o.merge_from) {
+        const fs::path d = fs::path(s) / name;
+        if (!fs::exists(d / "manifest.json")) continue;
+        const json m = json::parse(read_text(d / "manifest.json"));
+        if (experiment.is_null()) experiment = m["experiment"];
+        if (m["experiment"] != experiment) throw InvalidSetting("from", "'" + d.string() + "' ran another experiment");
+        const Shard sh = parse_shard(m.value("shard", std::string()));
+        if (count && sh.count != count) throw InvalidSetting("from", "'" + d.string() + "' is from another split");
+        count = sh.count;
+        if (!seen.insert(sh.index).second) throw InvalidSetting("from", "shard " + std::to_string(sh.index) + " given twice");
+        sources.push_back(d);
+        for (auto& [k, r] : load_folder(d, false).done) {
+          auto it = merged.done.find(k);
+          if (it != merged.done.end() && it->second != r)
+            throw InvalidSetting("from", "'" + d.string() + "' disagrees with another shard on " + k);
+          merged.done[k] = r;
+        }
+      }
+      if (static_cast<int>(seen.size()) != count)
+        throw InvalidSetting("from", name + ": " + std::to_string(seen.size()) + " of " + std::to_string(count) +
+                                         " shards given");
+      json with_trials = experiment;
+      with_trials["trials"] = o.trials > 0 ? o.trials : shipped_or_recorded_trials(merged.done);
+      const Experiment e = parse_experiment(with_trials);
+      if (!complete(e, merged.done))
+        throw InvalidSetting("from", name + ": the shards are not finished; rerun them (they resume) and merge again");
+      const fs::path dest = out / name;
+      claim_folder(dest, manifest_of(e, {}));
+      for (const char* file : {"calibration.jsonl", "trials.jsonl"}) {
+        const bool cal = std::string(file) == "calibration.jsonl";
+        write_file_atomically((dest / file).string(), [&](std::ostream& os) {
+          for (const json* r : canonical(e, merged.done, cal)) os << r->dump() << '\n';
+        });
+      }
+      for (const auto& s : sources)
+        if (fs::exists(s / "trajectories")) {
+          fs::create_directories(dest / "trajectories");
+          fs::copy(s / "trajectories", dest / "trajectories",
+                   fs::copy_options::overwrite_existing | fs::copy_options::recursive);
+        }
+      write_report(e, dest, merged.done);
+      write_provenance(dest, sources);
+      progress.line("[" + name + "] merged " + std::to_string(count) + " shards into " + dest.string());
+    }
+    if (o.draw && names.count("table1") && names.count("table2")) draw_figures(out);
+    return 0;
+  }
+
+  // Check everything before any work: experiments, folders.
+  std::vector<Experiment> experiments;
+  for (const auto& t : tables) experiments.push_back(load_experiment(o, t));
+  for (const auto& e : experiments) claim_folder(out / e.name, manifest_of(e, shard));
+  for (const auto& e : experiments) {
+    Folder folder = load_folder(out / e.name, true);
+    progress.label = e.name;
+    progress.total = count_jobs(e, folder, shard);
+    progress.done = 0;
+    progress.ran = 0;
+    progress.start = std::chrono::steady_clock::now();
+    if (progress.total == 0) progress.line("[" + e.name + "] all trials already in " + (out / e.name).string());
+    run_jobs(e, folder, true, 0, shard, progress);
+    bool collapsed = false;
+    const int chosen = choose_candidate(e, summarize_calibration(e, folder.done), &collapsed);
+    progress.line("[" + e.name + "] calibration chose candidate " + std::to_string(chosen) + " " +
+                  e.candidates[chosen].dump() + (collapsed ? " (weights collapse in every candidate)" : ""));
+    run_jobs(e, folder, false, chosen, shard, progress);
+    // Appends follow the job order of this invocation; a folder grown from fewer trials holds
+    // them in another order. Rewritten in canonical order, the file is what one run would write.
+    rewrite_canonically(e, folder);
+    if (shard.count == 1) {
+      write_report(e, out / e.name, folder.done);
+      write_provenance(out / e.name, {out / e.name});
+      progress.line("[" + e.name + "] wrote " + (out / e.name / "report.md").string());
+    } else {
+      progress.line("[" + e.name + "] shard " + o.shard + " finished; join the shards with `mppi-jump reproduce merge`");
+    }
+  }
+  if (figures && shard.count == 1) {
+    for (const char* name : {"table1", "table2"})
+      if (!fs::exists(out / name / "report.md"))
+        throw InvalidSetting("figures", "'" + (out / name / "report.md").string() +
+                                            "' is missing: run `mppi-jump reproduce table1 table2` (or all) first");
+    if (o.draw) draw_figures(out);
+  }
+  return 0;
+}
+
+}  // namespace mppi_jump::app

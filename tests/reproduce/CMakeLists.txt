@@ -1,0 +1,12 @@
+# `mppi-jump reproduce` (label `reproduce`): its rules and file checks (C++), and the whole
+# pipeline on tiny experiments -- report numbers recomputed independently, resume after kill -9,
+# refusal of mixed arguments, GNU parallel shards + merge, figures.
+include(GoogleTest)
+add_executable(reproduce_tests test_reproduce_rules.cpp)
+target_link_libraries(reproduce_tests PRIVATE mppi_jump_app GTest::gtest_main)
+gtest_discover_tests(reproduce_tests PROPERTIES LABELS reproduce)
+
+add_test(NAME reproduce.pipeline
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.sh $<TARGET_FILE:mppi-jump> ${CMAKE_CURRENT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/pipeline)
+set_tests_properties(reproduce.pipeline PROPERTIES LABELS reproduce TIMEOUT 300)

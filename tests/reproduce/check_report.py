@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""Recomputes every number of a `mppi-jump reproduce` report from its per-trial records.
+
+Usage: check_report.py OUT_DIR   (checks each OUT_DIR/<experiment>/ that has a report.md)
+
+Independent of app/reproduce.cpp: the Wilson interval, the exact McNemar test, the quantiles,
+the calibration rule, the verdicts and Fig. 6's total variance are written again here from
+their definitions (standard library only), and compared with summary.json and report.md.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+
+
+def close(a, b, what, tol=1e-12):
+    check(abs(a - b) <= tol * max(1.0, abs(a), abs(b)), f"{what}: {a!r} != {b!r}")
+
+
+def quantile(values, q):  # Hyndman-Fan type 7
+    v = sorted(values)
+    h = (len(v) - 1) * q
+    lo = math.floor(h)
+    hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (h - lo) * (v[hi] - v[lo])
+
+
+def wilson(k, n, z=1.959963984540054):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (0.0 if k == 0 else max(0.0, centre - half), 1.0 if k == n else min(1.0, centre + half))
+
+
+def mcnemar(b, c):
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(b, c) + 1)) / 2.0 ** n
+    return min(1.0, 2 * tail)
+
+
+def records(path):
+    with open(path, encoding="utf-8") as f:
+        return [json.loads(line) for line in f]
+
+
+def check_experiment(d):
+    e = json.load(open(os.path.join(d, "manifest.json"), encoding="utf-8"))["experiment"]
+    summary = json.load(open(os.path.join(d, "summary.json"), encoding="utf-8"))
+    report = open(os.path.join(d, "report.md"), encoding="utf-8").read()
+    trials = records(os.path.join(d, "trials.jsonl"))
+    cal = records(os.path.join(d, "calibration.jsonl"))
+    # The report covers trials 0..K-1; a folder may hold more (it grows without rerunning).
+    K, names = summary["trials"], [c["name"] for c in e["controllers"]]
+    by = {(r["row"], r["controller"], r["trial"]): r for r in trials}
+    check(len(by) == len(trials), f"{d}: duplicated records")
+    check(all((i, n, t) in by for i in range(len(e["rows"])) for n in names for t in range(K)), f"{d}: records missing")
+    check(f"{K} trials per row" in report, f"{d}: report does not say {K} trials")
+    # Every record's trial fits its key and its row's settings.
+    for r in trials:
+        check(r["key"] == f"t/{r['row']}/{r['controller']}/{r['trial']}", f"{d}: key {r['key']}")
+
+    # Calibration: the written rule.
+    C, ct = len(e["calibration"]["candidates"]), e["calibration"]["trials"]
+    cby = {(r["row"], r["controller"], r["trial"]): r for r in cal}
+    check(len(cby) == len(cal) == C * 2 * ct, f"{d}: calibration incomplete")
+    stats = []
+    for k in range(C):
+        succ, frac = 0, []
+        for name in ("new", "old"):
+            rs = [cby[(k, name, t)] for t in range(ct)]
+            succ += sum(r["success"] and r["task_success"] for r in rs)
+            frac.append(quantile([r["ess_median"] / r["samples"] for r in rs], 0.5))
+        stats.append((succ, min(frac)))
+        close(summary["calibration"][k]["median_ess_fraction"]["new"], frac[0], f"{d}: calibration {k} ESS new")
+    threshold = e["calibration"].get("min_ess_fraction", 0.03)
+    eligible = [k for k in range(C) if stats[k][1] >= threshold] or list(range(C))
+    best = eligible[0]
+    for k in eligible:
+        if stats[k][0] > stats[best][0] or (stats[k][0] == stats[best][0] and stats[k][1] > stats[best][1]):
+            best = k
+    check(summary["chosen_candidate"] == best, f"{d}: chosen candidate {summary['chosen_candidate']} != {best}")
+    check(f"| {best} | `" in report and "**chosen**" in report.split(f"| {best} | `")[1].split("\n")[0],
+          f"{d}: report does not mark candidate {best} chosen")
+
+    # Rows.
+    counts = {}
+    for i, row in enumerate(e["rows"]):
+        got = summary["rows"][i]["controllers"]
+        for name in names:
+            rs = [by[(i, name, t)] for t in range(K)]
+            s = sum(r["success"] for r in rs)
+            counts[(i, name)] = s
+            lo, hi = wilson(s, K)
+            check(got[name]["successes"] == s, f"{d}: row {i} {name}: {got[name]['successes']} != {s}")
+            close(got[name]["wilson95"][0], lo, f"{d}: row {i} {name} Wilson low")
+            close(got[name]["wilson95"][1], hi, f"{d}: row {i} {name} Wilson high")
+            check(f"{s}/{K} [{lo:.2f}, {hi:.2f}]" in report, f"{d}: report lacks '{s}/{K} [{lo:.2f}, {hi:.2f}]'")
+            ess = [100 * r["ess_median"] / r["samples"] for r in rs]
+            for q, v in zip((0.1, 0.5, 0.9), got[name]["ess_percent"]):
+                close(v, quantile(ess, q), f"{d}: row {i} {name} ESS q{q}")
+            close(got[name]["mean_running_cost"], sum(r["running_cost"] for r in rs) / K, f"{d}: row {i} {name} cost", 1e-9)
+        for name in names:
+            if name == "old":
+                continue
+            b = sum(by[(i, name, t)]["success"] and not by[(i, "old", t)]["success"] for t in range(K))
+            c = sum(by[(i, "old", t)]["success"] and not by[(i, name, t)]["success"] for t in range(K))
+            m = got[name]["mcnemar_vs_old"]
+            check((m["b"], m["c"]) == (b, c), f"{d}: row {i} {name} discordant pairs")
+            close(m["p"], mcnemar(b, c), f"{d}: row {i} {name} McNemar p")
+    ge = sum(counts[(i, "new")] >= counts[(i, "old")] for i in range(len(e["rows"])))
+    v = [x for x in summary["verdicts"] if x["finding"].startswith("New MPPI succeeds at least as often")]
+    check(len(v) == 1 and v[0]["confirmed"] == (ge == len(e["rows"])), f"{d}: verdict new >= old")
+
+    # Fig. 6: total variance from the kept trajectories (sample variance over trials).
+    for i, row in enumerate(e["rows"]):
+        if not row.get("trajectories"):
+            continue
+        for name in names:
+            runs = []
+            for t in range(K):
+                with open(os.path.join(d, "trajectories", f"r{i}-{name}-t{t}.csv"), encoding="utf-8") as f:
+                    rows = list(csv.reader(f))[1:]
+                runs.append([[float(x) for x in r[1:]] for r in rows])
+            T = min(len(r) for r in runs)
+            total = 0.0
+            for t in range(T):
+                for s in range(len(runs[0][0])):
+                    xs = [r[t][s] for r in runs]
+                    mean = sum(xs) / K
+                    total += sum((x - mean) ** 2 for x in xs) / (K - 1) if K > 1 else 0.0
+            close(summary["rows"][i]["controllers"][name]["total_variance"], total, f"{d}: row {i} {name} total variance", 1e-8)
+
+    # Fig. 1: the first trial where old failed and new succeeded.
+    if e.get("figure1_row", -1) >= 0:
+        r = e["figure1_row"]
+        pick = next((t for t in range(K) if not by[(r, "old", t)]["success"] and by[(r, "new", t)]["success"]), None)
+        if pick is None:
+            pick = next((t for t in range(K) if not by[(r, "old", t)]["success"]), 0)
+        check(summary["figure1"]["trial"] == pick, f"{d}: figure 1 trial {summary['figure1']['trial']} != {pick}")
+        for name in ("new", "old"):
+            with open(os.path.join(d, f"figure1_{name}.csv"), encoding="utf-8") as f:
+                rows = list(csv.reader(f))
+            check(len(rows) == by[(r, name, pick)]["steps_executed"] + 2, f"{d}: figure1_{name}.csv length")
+
+
+def main():
+    out = sys.argv[1]
+    checked = 0
+    for name in sorted(os.listdir(out)):
+        d = os.path.join(out, name)
+        if os.path.exists(os.path.join(d, "report.md")):
+            check_experiment(d)
+            checked += 1
+    check(checked > 0, f"no report in {out}")
+    for f in failures:
+        print("FAIL:", f)
+    print(f"check_report: {checked} experiment(s), {len(failures)} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# The whole `reproduce` pipeline on tiny experiments (tiny_table{1,2}.json: the pipeline, not
+# the numbers): one uninterrupted run as the oracle; a run killed with -9 and resumed, and an
+# append cut mid-line, each byte-identical to it; other arguments in the same folder refused;
+# GNU parallel running 3 shards and `merge` byte-identical to it; every report number
+# recomputed by check_report.py; the six figures drawn.
+# Usage: test_pipeline.sh MPPI_JUMP_BINARY SOURCE_DIR WORK_DIR
+set -euo pipefail
+bin=$1 src=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+t1="$src/tiny_table1.json" t2="$src/tiny_table2.json"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# The files that must be the same bytes (timing.jsonl and provenance.json hold wall times).
+same() {
+  for e in table1 table2; do
+    [ -d "$2/$e" ] || continue
+    for f in manifest.json calibration.jsonl trials.jsonl report.md summary.json trials.csv; do
+      [ -f "$1/$e/$f" ] || continue
+      cmp -s "$1/$e/$f" "$2/$e/$f" || fail "$1/$e/$f differs from $2/$e/$f"
+    done
+  done
+}
+
+# 1. The oracle, and the figures from it.
+"$bin" reproduce table1 --experiment "$t1" --out "$work/one" 2>/dev/null
+"$bin" reproduce table2 --experiment "$t2" --out "$work/one" 2>/dev/null
+/usr/bin/python3 "$src/check_report.py" "$work/one"
+"$bin" reproduce figures --out "$work/one" >/dev/null
+for n in 1 2 3 4 5 6; do
+  for x in png svg; do [ -s "$work/one/figures/figure$n.$x" ] || fail "figure$n.$x not drawn"; done
+done
+for f in figure1_new.csv figure1_old.csv; do [ -s "$work/one/table1/$f" ] || fail "$f missing"; done
+for f in bands.csv total_variance.csv; do [ -s "$work/one/table2/$f" ] || fail "$f missing"; done
+
+# 2. Killed with -9 after some trials, then resumed: the same bytes.
+"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --no-figures 2>/dev/null &
+pid=$!
+for _ in $(seq 1 400); do
+  [ "$(cat "$work/killed/table1/trials.jsonl" 2>/dev/null | wc -l)" -ge 30 ] && break
+  sleep 0.01
+done
+kill -9 $pid 2>/dev/null || true
+wait $pid 2>/dev/null || true
+[ ! -f "$work/killed/table1/report.md" ] || echo "note: the run finished before the kill" >&2
+"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --no-figures 2>/dev/null
+same "$work/one" "$work/killed"
+
+# 3. An append cut mid-line (a kill during the write): the partial record is dropped and rerun.
+mkdir -p "$work/cut/table1"
+cp "$work/one/table1/manifest.json" "$work/one/table1/calibration.jsonl" "$work/cut/table1/"
+head -c $(( $(head -n 40 "$work/one/table1/trials.jsonl" | wc -c) + 25 )) "$work/one/table1/trials.jsonl" \
+  > "$work/cut/table1/trials.jsonl"
+"$bin" reproduce table1 --experiment "$t1" --out "$work/cut" --no-figures 2>/dev/null
+same "$work/one" "$work/cut"
+
+# 4. A corrupted record in the middle is refused, naming the file and line; nothing changes.
+cp -r "$work/cut" "$work/corrupt"
+sed -i '5s/.*/{"key": broken/' "$work/corrupt/table1/trials.jsonl"
+before=$(md5sum "$work/corrupt/table1/trials.jsonl")
+set +e
+msg=$("$bin" reproduce table1 --experiment "$t1" --out "$work/corrupt" --no-figures 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] || fail "corrupted record: exit $rc"
+echo "$msg" | grep -q "trials.jsonl' line 5 is corrupted" || fail "corrupted record: message '$msg'"
+[ "$before" = "$(md5sum "$work/corrupt/table1/trials.jsonl")" ] || fail "corrupted file was changed"
+
+# 5. Other arguments in the same folder are refused, not mixed: another experiment (here the
+#    seed changed), or a shard of it.
+sed 's/"seed": 20170101/"seed": 20170102/' "$t1" > "$work/other_seed.json"
+for args in "--experiment $work/other_seed.json" "--experiment $t1 --shard 0/2"; do
+  set +e
+  msg=$("$bin" reproduce table1 $args --out "$work/one" --no-figures 2>&1); rc=$?
+  set -e
+  [ $rc -eq 2 ] || fail "mixed arguments ($args): exit $rc"
+  echo "$msg" | grep -q "holds a run with other arguments" || fail "mixed arguments ($args): '$msg'"
+done
+same "$work/one" "$work/killed"
+
+# 5b. A folder grown from 2 to 4 trials (trial t does not depend on the count): the same bytes.
+"$bin" reproduce table1 --experiment "$t1" --out "$work/grown" --trials 2 --no-figures 2>/dev/null
+grep -q "2 trials per row" "$work/grown/table1/report.md" || fail "a 2-trial report does not say so"
+"$bin" reproduce table1 --experiment "$t1" --out "$work/grown" --no-figures 2>/dev/null
+same "$work/one" "$work/grown"
+
+# 6. Three shards run by GNU parallel, then merged: the same bytes as one process.
+parallel --will-cite --halt now,fail=1 -j2 \
+  "$bin" reproduce table1 --experiment {2} --out "$work/shard{1}" --shard {1}/3 --no-figures \
+  ::: 0 1 2 ::: "$t1" 2>/dev/null
+parallel --will-cite --halt now,fail=1 -j2 \
+  "$bin" reproduce table2 --experiment {2} --out "$work/shard{1}" --shard {1}/3 --no-figures \
+  ::: 0 1 2 ::: "$t2" 2>/dev/null
+set +e
+msg=$("$bin" reproduce merge --out "$work/partial" --from "$work/shard0" --from "$work/shard1" 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] && echo "$msg" | grep -q "2 of 3 shards" || fail "merge of 2 of 3 shards: exit $rc '$msg'"
+"$bin" reproduce merge --out "$work/merged" --from "$work/shard0" --from "$work/shard1" --from "$work/shard2" >/dev/null 2>&1
+same "$work/one" "$work/merged"
+cmp -s "$work/one/table2/bands.csv" "$work/merged/table2/bands.csv" || fail "merged bands.csv differs"
+[ -s "$work/merged/figures/figure6.png" ] || fail "merge did not draw the figures"
+echo "reproduce pipeline: all checks passed"

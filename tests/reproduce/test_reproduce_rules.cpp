@@ -1,0 +1,147 @@
+// The pieces of `mppi-jump reproduce` that decide numbers: the success rules of Section VI,
+// the per-trial seeds, and the checks of an experiment file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "reproduce.hpp"
+#include "mppi_jump/validation.hpp"
+
+using namespace mppi_jump;
+using namespace mppi_jump::app;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A cart-pole state history whose angle from upright is `a(t)` (θ = π + a).
+Matrix cartpole_states(const std::vector<double>& angle_from_upright) {
+  Matrix x = Matrix::Zero(4, static_cast<Eigen::Index>(angle_from_upright.size()));
+  for (std::size_t t = 0; t < angle_from_upright.size(); ++t) x(2, static_cast<Eigen::Index>(t)) = kPi + angle_from_upright[t];
+  return x;
+}
+
+// dt = 0.1: hold 0.5 s = 5 steps, final window 1 s = 10 steps.
+const BalanceRule rule{0.3, 0.5, kPi / 2, 1.0};
+
+TEST(BalanceRule, SucceedsWhenBalancedAndNeverLost) {
+  std::vector<double> a(40, 0.0);
+  for (int t = 0; t < 10; ++t) a[t] = kPi - 0.3 * t;  // swinging up from hanging
+  const TaskOutcome o = cartpole_balance_outcome(cartpole_states(a), 0.1, rule);
+  EXPECT_TRUE(o.success) << o.reason;
+}
+
+TEST(BalanceRule, ASpikeThatDoesNotFellThePoleIsNoFailure) {
+  std::vector<double> a(40, 0.0);
+  a[20] = 1.2;  // pushed far, but above the horizontal: recovered
+  EXPECT_TRUE(cartpole_balance_outcome(cartpole_states(a), 0.1, rule).success);
+}
+
+TEST(BalanceRule, FallingAfterBalanceFailsEvenIfRebalancedByTheEnd) {
+  // The paper's failure (Fig. 1): lost after a noise spike, then restabilised.
+  std::vector<double> a(60, 0.0);
+  for (int t = 20; t < 30; ++t) a[t] = 2.0;
+  const TaskOutcome o = cartpole_balance_outcome(cartpole_states(a), 0.1, rule);
+  EXPECT_FALSE(o.success);
+  EXPECT_NE(o.reason.find("lost at 2.00 s"), std::string::npos) << o.reason;
+}
+
+TEST(BalanceRule, PassingThroughUprightIsNotBalance) {
+  // Within the band for 5 steps only: the hold needs more than hold/dt consecutive steps.
+  std::vector<double> a(40, 3.0);
+  for (int t = 10; t < 15; ++t) a[t] = 0.0;
+  EXPECT_EQ(cartpole_balance_outcome(cartpole_states(a), 0.1, rule).reason, "never balanced");
+  for (int t = 10; t < 16; ++t) a[t] = 0.0;  // 6 steps: balanced at step 15, then lost at 16
+  EXPECT_NE(cartpole_balance_outcome(cartpole_states(a), 0.1, rule).reason.find("lost at 1.60 s"), std::string::npos);
+}
+
+TEST(BalanceRule, NotBalancedAtTheEndFails) {
+  std::vector<double> a(40, 0.0);
+  a[35] = 0.5;  // outside the band but not fallen, inside the final window
+  const TaskOutcome o = cartpole_balance_outcome(cartpole_states(a), 0.1, rule);
+  EXPECT_FALSE(o.success);
+  EXPECT_NE(o.reason.find("not balanced at the end"), std::string::npos) << o.reason;
+  a[35] = 0.0;
+  a[28] = 0.5;  // before the final window: fine
+  EXPECT_TRUE(cartpole_balance_outcome(cartpole_states(a), 0.1, rule).success);
+}
+
+TEST(CrashRule, BelowTheFloorOrNonFiniteIsACrash) {
+  Matrix x = Matrix::Zero(13, 10);
+  x.row(2).setConstant(1.0);
+  EXPECT_TRUE(quadrotor_crash_outcome(x, false).success);
+  EXPECT_FALSE(quadrotor_crash_outcome(x, true).success);
+  x(2, 7) = -1e-9;
+  const TaskOutcome o = quadrotor_crash_outcome(x, false);
+  EXPECT_FALSE(o.success);
+  EXPECT_NE(o.reason.find("step 7"), std::string::npos);
+}
+
+TEST(TrialSeeds, AdjacentBaseSeedsShareNoSamplerSeed) {
+  // splitmix64(seed + t) made (s, t) and (s + 1, t - 1) identical; the mixed form must not.
+  std::set<std::uint64_t> seen;
+  for (std::uint64_t s = 1; s <= 20; ++s)
+    for (std::uint64_t t = 1; t <= 200; ++t) EXPECT_TRUE(seen.insert(trial_sampler_seed(s, t)).second) << s << " " << t;
+  EXPECT_EQ(trial_sampler_seed(42, 0), 42u);
+  EXPECT_EQ(trial_sampler_seed(42, 3), splitmix64(splitmix64(42) + 3));
+}
+
+TEST(Experiments, ShippedOnesParseAndVaryWhatThePaperVaries) {
+  for (const char* name : {"table1", "table2"}) {
+    const Experiment e = parse_experiment(shipped_experiment(name));
+    EXPECT_EQ(e.name, name);
+    EXPECT_EQ(e.trials, 100);
+    EXPECT_NE(e.seed, e.calibration_seed);
+    // Every row is the same experiment but for ν, Σ_J (and M for Table II's extra rows).
+    for (const auto& row : e.rows)
+      for (const auto& [key, v] : row.settings.items())
+        EXPECT_TRUE(key == "nu" || key == "sigma_j" || key == "samples") << name << " " << key;
+  }
+  const Experiment t1 = parse_experiment(shipped_experiment("table1"));
+  EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).sigma_j.diagonal,
+            std::vector<double>{3.0});
+  EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).controller, "old");
+  EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).samples, 1000);
+}
+
+std::string error_of(const nlohmann::json& j) {
+  try {
+    parse_experiment(j);
+  } catch (const InvalidSetting& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Experiments, BadFilesAreRefusedNamingTheField) {
+  const nlohmann::json good = shipped_experiment("table1");
+  auto with = [&](const std::string& key, const nlohmann::json& v) {
+    nlohmann::json j = good;
+    j[key] = v;
+    return j;
+  };
+  EXPECT_NE(error_of(with("trials", 0)).find("experiment.trials"), std::string::npos);
+  EXPECT_NE(error_of(with("trials", "ten")).find("experiment.trials"), std::string::npos);
+  EXPECT_NE(error_of(with("rows", nlohmann::json::array())).find("experiment.rows"), std::string::npos);
+  EXPECT_NE(error_of(with("colour", 1)).find("experiment.colour"), std::string::npos);
+  EXPECT_NE(error_of(with("name", "Table 1")).find("experiment.name"), std::string::npos);
+  EXPECT_NE(error_of(with("success", {{"rule", "quadrotor_crash"}})).find("success.rule"), std::string::npos);
+  nlohmann::json j = good;
+  j["calibration"]["seed"] = j["seed"];
+  EXPECT_NE(error_of(j).find("calibration.seed"), std::string::npos);
+  j = good;
+  j["controllers"].erase(1);  // no "old"
+  EXPECT_NE(error_of(j).find("experiment.controllers"), std::string::npos);
+  j = good;
+  j["rows"][0]["settings"]["nu"] = 60.0;  // ν Δt ≥ 1
+  EXPECT_NE(error_of(j).find("nu"), std::string::npos);
+  j = good;
+  j["rows"][0]["settings"]["seed"] = 3;
+  EXPECT_NE(error_of(j).find("seed"), std::string::npos);
+  j = good;
+  j.erase("calibration");
+  EXPECT_NE(error_of(j).find("experiment.calibration"), std::string::npos);
+}
+
+}  // namespace
