@@ -494,10 +494,12 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
     for (const auto& c : e.controllers) names.push_back(c.name);
   const fs::path file = folder.dir / (calibration ? "calibration.jsonl" : "trials.jsonl");
   fs::path timing = folder.dir / "timing.jsonl";
-  for (int r = 0; r < rows; ++r) {
-    const ExperimentRow& row = calibration ? e.rows[e.calibration_row] : e.rows[r];
-    const json& candidate = calibration ? e.candidates[r] : e.candidates[chosen];
-    for (int t = 0; t < trials; ++t) {
+  // Trial-major: every row gets trial t before any row gets trial t + 1, so an interrupted run
+  // holds a complete prefix of trials (a report with --trials t is possible at any time).
+  for (int t = 0; t < trials; ++t) {
+    for (int r = 0; r < rows; ++r) {
+      const ExperimentRow& row = calibration ? e.rows[e.calibration_row] : e.rows[r];
+      const json& candidate = calibration ? e.candidates[r] : e.candidates[chosen];
       // Calibration runs whole in every shard (it is small, and every shard needs its choice).
       if (!calibration && !owned(shard, r, t, rows)) continue;
       for (const auto& name : names) {
@@ -533,12 +535,10 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
         progress.tick();
       }
     }
-    if (!progress.tty) {
-      std::string text = "[" + e.name + "] " + (calibration ? "calibration candidate " : "row ") +
-                         std::to_string(r + 1) + "/" + std::to_string(rows) + " done" +
-                         (calibration ? " (" + e.candidates[r].dump() + ")" : " (" + e.rows[r].label + ")");
-      progress.line(text);
-    }
+    if (!progress.tty && progress.ran > 0)
+      progress.line("[" + e.name + "] " + (calibration ? "calibration" : "table") + ": trial " + std::to_string(t + 1) +
+                    "/" + std::to_string(trials) + " done in every " + (calibration ? "candidate" : "row") + " (" +
+                    std::to_string(progress.done) + "/" + std::to_string(progress.total) + " episodes this run)");
   }
 }
 
@@ -554,7 +554,7 @@ long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
   return n;
 }
 
-// Records in canonical order (phase, row, trial, controller as listed): the order one
+// Records in canonical order (trial, row, controller as listed): the order one
 // uninterrupted process appends them in; a merge or a resume writes the same bytes.
 std::vector<const json*> canonical(const Experiment& e, const std::map<std::string, json>& done, bool calibration) {
   std::vector<const json*> out;
@@ -565,8 +565,8 @@ std::vector<const json*> canonical(const Experiment& e, const std::map<std::stri
     names = calibrated_controllers();
   else
     for (const auto& c : e.controllers) names.push_back(c.name);
-  for (int r = 0; r < rows; ++r)
-    for (int t = 0; t < trials; ++t)
+  for (int t = 0; t < trials; ++t)
+    for (int r = 0; r < rows; ++r)
       for (const auto& n : names) {
         auto it = done.find(job_key(calibration, r, n, t));
         if (it != done.end()) out.push_back(&it->second);

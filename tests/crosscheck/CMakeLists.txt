@@ -6,6 +6,7 @@ set(MPPI_JUMP_CROSSCHECKS
   update_trace    # cross-check 1: `update --trace`: rollouts, S, S~, weights, update
   simulate        # cross-check 3: `simulate` with noise off and on
   golden_trace    # cross-check 4: `update --trace` byte for byte, every implementation and ISA
+  run_trajectory  # cross-check 5: `run --trajectory`: the true noise, states and running cost
 )
 foreach(name ${MPPI_JUMP_CROSSCHECKS})
   add_test(NAME crosscheck.${name}

@@ -52,23 +52,44 @@ QUAD_FULL = dict(dim=4, seed=424242, iteration=0, samples=5, horizon=40, dt=0.01
                  sigma_d=FULL_SIGMA_D, sigma_j=FULL_SIGMA_J, jumps=True)
 
 
+# The true system's streams through the settings layer (issue 9): trial 4 of seed 777, with a
+# non-default ν, Σ_D, Σ_J, an exploration c that must NOT reach the world, and the old
+# controller, whose world must still jump. Key (seed, purposes 4-6), counter (trial, 0, t).
+TRUE_FLAGS = ["--system", "cartpole", "--stream", "true", "--iteration", 4, "--seed", 777,
+              "--nu", 7, "--sigma-d", 0.4, "--sigma-j", 2.5, "--exploration", 3,
+              "--controller", "old", "--steps", 300]
+TRUE_CASE = dict(dim=1, seed=777, iteration=4, samples=1, horizon=300, dt=0.02, nu=7.0, c=1.0,
+                 sigma_d=0.4, sigma_j=2.5, jumps=True, true_stream=True)
+
+
 def expected_rows(case, faults=()):
     """Re-derived (sample, step, ε, jump, mark) for every row of `sample`'s CSV."""
     streams = X.Streams(faults)
     n = case["dim"]
     c = 1.0 if "no_exploration" in faults else case["c"]
+    if case.get("true_stream") and "world_explores" in faults:
+        c = 3.0
+    if case.get("true_stream") and "world_of_old_never_jumps" in faults:
+        case = dict(case, jumps=False)
     chol_d = X.cholesky_lower(X.scaled(X.covariance(case["sigma_d"], n), c))
     chol_j = X.cholesky_lower(X.covariance(case["sigma_j"], n))
     p_jump = case["nu"] * case["dt"] if case["jumps"] else 0.0
     if "jump_rate_not_probability" in faults and case["jumps"]:
         p_jump = case["nu"] * case["dt"] * 2.0
     purposes = (X.SAMPLING_DIFFUSION, X.SAMPLING_JUMP_TIME, X.SAMPLING_JUMP_MARK)
+    if case.get("true_stream"):
+        purposes = (X.TRUE_DIFFUSION, X.TRUE_JUMP_TIME, X.TRUE_JUMP_MARK)
+        if "world_uses_sampler_streams" in faults:
+            purposes = (X.SAMPLING_DIFFUSION, X.SAMPLING_JUMP_TIME, X.SAMPLING_JUMP_MARK)
+    iteration = case["iteration"]
+    if case.get("true_stream") and "world_ignores_trial" in faults:
+        iteration = 0
     if "mark_purpose" in faults:
         purposes = (X.SAMPLING_DIFFUSION, X.SAMPLING_JUMP_TIME, X.SAMPLING_JUMP_TIME)
     rows = []
     for m in range(case["samples"]):
         for i in range(case["horizon"]):
-            eps, jump, mark = streams.step_noise(case["seed"], purposes, case["iteration"], m, i,
+            eps, jump, mark = streams.step_noise(case["seed"], purposes, iteration, m, i,
                                                  chol_d, chol_j, p_jump)
             rows.append((m, i, eps, jump, mark))
     return rows
@@ -152,6 +173,19 @@ def body(s):
     chk.true("some jumps occur (got %d)" % njumps, njumps >= 5)
     s.result("sample quadrotor full", chk, cmd)
     cases.append(("quadrotor full", h, rows, QUAD_FULL))
+
+    # The true system's streams of trial 4, through the settings layer.
+    cmd = s.run(["sample"] + TRUE_FLAGS + ["--output", s.path("true.csv")])
+    h, rows = s.read_csv("true.csv")
+    chk = compare("true system: trial 4, world Σ_D (not c Σ_D), jumps at ν for the old controller", h, rows, TRUE_CASE)
+    njumps = sum(int(r[3]) for r in rows)
+    chk.true("some jumps occur (got %d)" % njumps, njumps >= 10)
+    s.result("sample --stream true", chk, cmd)
+    for fault, label in [("world_explores", "the world's noise scaled by c"),
+                         ("world_of_old_never_jumps", "the old controller's world without jumps"),
+                         ("world_uses_sampler_streams", "the world drawn from the sampler's purposes"),
+                         ("world_ignores_trial", "every trial the same world (key iteration 0)")]:
+        s.expect_mismatch(label, compare("true", h, rows, TRUE_CASE, faults=(fault,)))
 
     # Planted faults: each must make at least one case mismatch.
     faults = [
