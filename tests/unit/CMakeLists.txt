@@ -9,6 +9,11 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE mppi_jump::reference GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
+# A user's system with state-dependent noise channels (errata E5), through both implementations.
+add_executable(state_dependent_noise_tests test_state_dependent_noise.cpp)
+target_link_libraries(state_dependent_noise_tests PRIVATE mppi_jump::optimized GTest::gtest_main)
+gtest_discover_tests(state_dependent_noise_tests PROPERTIES LABELS unit)
+
 # The program's error paths, run as a user would run it.
 add_executable(cli_tests test_cli.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
