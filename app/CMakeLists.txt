@@ -1,5 +1,5 @@
 # The command-line program.
-add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp reproduce.cpp)
+add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp reproduce.cpp provenance.cpp)
 target_include_directories(mppi_jump_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mppi_jump_app PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json
                       Boost::headers)
@@ -14,7 +14,7 @@ if(NOT _git_status EQUAL 0 OR _commit STREQUAL "")
 endif()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/build_info.hpp
   "#pragma once\n#define MPPI_JUMP_CXX_FLAGS \"${_flags}; kernels also -mavx2 or -mavx512f -mavx512dq, chosen at run time\"\n"
-  "#define MPPI_JUMP_GIT_COMMIT \"${_commit}\"\n#define MPPI_JUMP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
+  "#define MPPI_JUMP_VERSION \"${PROJECT_VERSION}\"\n#define MPPI_JUMP_GIT_COMMIT \"${_commit}\"\n#define MPPI_JUMP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
 # The shipped experiments (experiments/*.json) compiled in, so the program carries its own.
 set(_experiments "#pragma once\n")
 foreach(_name table1 table2)

@@ -24,6 +24,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 #include "output.hpp"
+#include "provenance.hpp"
 #include "reproduce.hpp"
 #include "statistics.hpp"
 
@@ -582,6 +583,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mppi-jump: information-theoretic MPC on jump diffusion processes (reference implementation)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "help for every command");
+  app.set_version_flag("--version", [] { return version_text(); }, "version, commit, compiler, flags, CPU and kernels");
 
   SettingFlags run_flags, compare_flags, simulate_flags, sample_flags, update_flags;
   std::string trajectory, results, controls, noise = "on", output, trace, checkpoint, stream = "sampling";
@@ -650,6 +652,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "mppi-jump: error: %s\n(see mppi-jump --help)\n", e.what());

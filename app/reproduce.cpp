@@ -22,6 +22,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 #include "output.hpp"
+#include "provenance.hpp"
 #include "statistics.hpp"
 
 namespace mppi_jump::app {
@@ -1012,17 +1013,13 @@ void write_provenance(const fs::path& dir, const std::vector<fs::path>& sources)
       ++trials;
       threads.insert(r["threads"].get<int>());
     }
-  const json p = {{"commit", MPPI_JUMP_GIT_COMMIT},
-                  {"compiler", std::string("g++ ") + __VERSION__},
-                  {"flags", MPPI_JUMP_CXX_FLAGS},
-                  {"cpu", cpu_model()},
-                  {"instruction_set", optimized::instruction_set()},
-                  {"vector_lanes", optimized::vector_lanes()},
-                  {"threads_used", std::vector<int>(threads.begin(), threads.end())},
+  json p = provenance();
+  p.update({{"threads_used", std::vector<int>(threads.begin(), threads.end())},
                   {"episodes_timed", trials},
                   {"episode_seconds_total", seconds},
-                  {"note", "episode_seconds_total sums the wall time of every episode run (reruns after an "
-                           "interruption included), over every shard merged"}};
+            {"note", "episode_seconds_total sums the wall time of every episode run (reruns after an "
+                     "interruption included), over every shard merged; the machine fields describe the "
+                     "process that wrote this file"}});
   write_file_atomically((dir / "provenance.json").string(), [&](std::ostream& out) { out << p.dump(1) << '\n'; });
 }
 

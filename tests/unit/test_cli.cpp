@@ -66,6 +66,34 @@ TEST_F(Cli, HelpOnEveryCommand) {
   EXPECT_NE(none.status, 0);
 }
 
+TEST_F(Cli, VersionNamesTheBuildAndTheMachine) {
+  const Result r = run("--version");
+  EXPECT_EQ(r.status, 0) << r.output;
+  for (const char* part : {"mppi-jump 0.", "commit", "g++", "-ffp-contract=off", "kernels"})
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << " in " << r.output;
+}
+
+TEST_F(Cli, ReproduceRefusesBadArgumentsBeforeAnyWork) {
+  write("bad.json", "{\"name\": \"table1\",");
+  write("a_file", "x");
+  write("unknown.json", "{\"name\": \"x\", \"colour\": 1}");
+  expect_rejected("reproduce table3 --out " + path("o1"), "target");
+  expect_rejected("reproduce table1 --shard 3/2 --out " + path("o2"), "shard");
+  expect_rejected("reproduce table1 --shard 1of2 --out " + path("o3"), "shard");
+  expect_rejected("reproduce table1 --trials -1 --out " + path("o4"), "trials");
+  expect_rejected("reproduce merge --out " + path("o5"), "from");
+  expect_rejected("reproduce merge --out " + path("o6") + " --from " + path("nowhere"), "from");
+  expect_rejected("reproduce table1 --experiment " + path("missing.json") + " --out " + path("o7"), "experiment");
+  expect_rejected("reproduce table1 --experiment " + path("bad.json") + " --out " + path("o8"), "experiment");
+  expect_rejected("reproduce table1 --experiment " + path("unknown.json") + " --out " + path("o9"), "experiment.colour");
+  expect_rejected("reproduce table1 --experiment " + dir_.string() + " --out " + path("o10"), "directory");
+  expect_rejected("reproduce table1 table2 --experiment " + path("bad.json") + " --out " + path("o11"), "experiment");
+  expect_rejected("reproduce table1 --out " + path("a_file") + "/sub", "out");
+  expect_rejected("reproduce figures --out " + path("o12"), "figures");
+  for (const char* o : {"o1", "o2", "o3", "o4", "o5", "o6", "o7", "o8", "o9", "o10", "o11"})
+    EXPECT_FALSE(fs::exists(path(std::string(o)) + "/table1/trials.jsonl")) << o;
+}
+
 TEST_F(Cli, RejectsBadNumbersNamingTheField) {
   const std::string out = path("t.csv");
   expect_rejected("run --system pendulum --trajectory " + out, "system", "t.csv");

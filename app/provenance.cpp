@@ -1,0 +1,34 @@
+#include "provenance.hpp"
+
+#include <omp.h>
+
+#include "bench.hpp"
+#include "build_info.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
+
+namespace mppi_jump::app {
+
+nlohmann::json provenance() {
+  return {{"program", "mppi-jump"},
+          {"version", MPPI_JUMP_VERSION},
+          {"commit", MPPI_JUMP_GIT_COMMIT},
+          {"compiler", std::string("g++ ") + __VERSION__},
+          {"flags", MPPI_JUMP_CXX_FLAGS},
+          {"cpu", cpu_model()},
+          {"instruction_set", optimized::instruction_set()},
+          {"vector_lanes", optimized::vector_lanes()},
+          {"threads", omp_get_max_threads()}};
+}
+
+std::string version_text() {
+  const nlohmann::json p = provenance();
+  std::string s = "mppi-jump " + p["version"].get<std::string>() + " (commit " + p["commit"].get<std::string>() + ")\n";
+  s += "  compiler  " + p["compiler"].get<std::string>() + "\n";
+  s += "  flags     " + p["flags"].get<std::string>() + "\n";
+  s += "  cpu       " + p["cpu"].get<std::string>() + "\n";
+  s += "  kernels   " + p["instruction_set"].get<std::string>() + ", " + std::to_string(p["vector_lanes"].get<int>()) +
+       " doubles per vector, " + std::to_string(p["threads"].get<int>()) + " OpenMP threads";
+  return s;
+}
+
+}  // namespace mppi_jump::app
