@@ -281,6 +281,8 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
   check_memory(*system, c, false, false);
+  require_writable_output("trajectory", trajectory);
+  require_writable_output("checkpoint", checkpoint_path);
   // Resume: the checkpoint holds the settings and the episode up to its next step.
   std::optional<EpisodeCheckpoint> resume;
   CheckpointCallback save;
@@ -325,6 +327,7 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   base.controller = "new";
   make_mpc_settings(base, *system);  // validate everything before any work
   check_memory(*system, base, false, false);
+  require_writable_output("results", results_path);
 
   // Resume: the results file holds the settings and every finished (trial, controller).
   json record = {{"settings", to_json(base)}, {"trials", json::array()}};
@@ -411,6 +414,7 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
 int command_simulate(const SettingFlags& f, const std::string& controls_path, const std::string& noise,
                      const std::string& output) {
   if (noise != "on" && noise != "off") throw InvalidSetting("noise", "must be on or off (got '" + noise + "')");
+  require_writable_output("output", output);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   std::vector<std::string> header;
@@ -457,6 +461,7 @@ int command_sample(const SettingFlags& f, unsigned long long iteration, const st
                    const std::string& output) {
   if (stream != "sampling" && stream != "true")
     throw InvalidSetting("stream", "must be sampling or true (got '" + stream + "')");
+  require_writable_output("output", output);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
@@ -511,6 +516,8 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   const auto system = make_system(c.system);
   MpcSettings settings = make_mpc_settings(c, *system);
   check_memory(*system, c, true, !trace.empty());
+  require_writable_output("trace", trace);
+  require_writable_output("output", output);
   ControlSequence U = system->control_init().replicate(1, c.horizon);
   if (!controls_path.empty()) {
     const Matrix rows = read_numeric_csv(controls_path);

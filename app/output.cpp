@@ -39,6 +39,23 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   }
 }
 
+void require_writable_output(const std::string& field, const std::string& path) {
+  if (path.empty()) return;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InvalidSetting(field, "'" + path + "' is a directory, not a file");
+  const std::filesystem::path target(path);
+  const std::filesystem::path folder = target.has_parent_path() ? target.parent_path() : ".";
+  if (!std::filesystem::is_directory(folder, ec))
+    throw InvalidSetting(field, "cannot write '" + path + "': the folder '" + folder.string() + "' does not exist");
+  const std::string probe = path + ".probe." + std::to_string(::getpid());
+  {
+    std::ofstream out(probe);
+    if (!out) throw InvalidSetting(field, "cannot write '" + path + "' (no permission in '" + folder.string() + "'?)");
+  }
+  std::remove(probe.c_str());
+}
+
 void require_readable_file(const std::string& field, const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))

@@ -14,6 +14,11 @@ namespace mppi_jump::app {
 // Writes `path` atomically: `write` fills a stream; on any error nothing is left behind.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+// Refuses, before any work, an output path that cannot be written: a directory, a missing or
+// read-only folder. A probe file beside the target is created and removed; the target itself is
+// not touched (it is written atomically at the end).
+void require_writable_output(const std::string& field, const std::string& path);
+
 // Reads a CSV of numbers with a header line; every row must have the same number of columns.
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header = nullptr);
 

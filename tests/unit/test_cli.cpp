@@ -94,6 +94,19 @@ TEST_F(Cli, ReproduceRefusesBadArgumentsBeforeAnyWork) {
     EXPECT_FALSE(fs::exists(path(std::string(o)) + "/table1/trials.jsonl")) << o;
 }
 
+TEST_F(Cli, UnwritableOutputsAreRefusedBeforeAnyWork) {
+  // If the check came after the episode, the checkpoint (written every step) would exist.
+  expect_rejected("run --steps 20 --checkpoint " + path("cp.json") + " --checkpoint-every 1 --trajectory " +
+                      path("missing/x.csv"), "trajectory", "cp.json");
+  expect_rejected("run --steps 20 --trajectory " + dir_.string(), "directory");
+  expect_rejected("compare --steps 20 --results " + path("missing/r.json"), "results");
+  expect_rejected("update --samples 8 --horizon 4 --trace " + path("t.json") + " --output " + path("missing/u.csv"),
+                  "output", "t.json");
+  expect_rejected("sample --samples 2 --horizon 3 --output " + path("missing/s.csv"), "output");
+  write("u.csv", "u0\n1\n2\n");
+  expect_rejected("simulate --controls " + path("u.csv") + " --output " + path("missing/sim.csv"), "output");
+}
+
 TEST_F(Cli, RejectsBadNumbersNamingTheField) {
   const std::string out = path("t.csv");
   expect_rejected("run --system pendulum --trajectory " + out, "system", "t.csv");
@@ -167,7 +180,7 @@ TEST_F(Cli, RejectsBadControlFiles) {
   write("ok.csv", "u0\n1\n2\n");
   expect_rejected("simulate --controls " + path("ok.csv") + " --noise maybe --output " + path(out), "noise", out);
   expect_rejected("update --controls " + path("ok.csv") + " --horizon 5 --samples 3", "controls");
-  expect_rejected("run --trajectory /nonexistent-dir/t.csv --samples 2 --horizon 3 --steps 1", "output file");
+  expect_rejected("run --trajectory /nonexistent-dir/t.csv --samples 2 --horizon 3 --steps 1", "trajectory");
 }
 
 TEST_F(Cli, WritesEveryOutputItPromises) {
