@@ -104,13 +104,30 @@ json shipped_experiment(const std::string& name) {
   return json::parse(text);
 }
 
+namespace {
+Experiment parse_experiment_fields(const json& j);
+}
+
 Experiment parse_experiment(const json& j) {
+  try {
+    return parse_experiment_fields(j);
+  } catch (const json::exception& x) {
+    throw InvalidSetting("experiment", std::string("has a field of the wrong type (") + x.what() + ")");
+  }
+}
+
+namespace {
+bool plain_name(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos;
+}
+
+Experiment parse_experiment_fields(const json& j) {
   check_keys(j, "experiment", {"name", "title", "system", "settings", "trials", "seed", "controllers", "rows",
                                "success", "calibration", "trajectory_stride", "figure1_row", "notes"});
   Experiment e;
   e.source = j;
   e.name = typed<std::string>(field(j, "name", "experiment"), "experiment.name");
-  if (e.name.empty() || e.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+  if (!plain_name(e.name))
     throw InvalidSetting("experiment.name", "must be lower-case letters, digits, - or _ (got '" + e.name + "')");
   e.title = j.value("title", e.name);
   e.system = typed<std::string>(field(j, "system", "experiment"), "experiment.system");
@@ -131,8 +148,11 @@ Experiment parse_experiment(const json& j) {
   if (!has_controller("new") || !has_controller("old"))
     throw InvalidSetting("experiment.controllers", "must include the paper's two, named new and old");
   std::set<std::string> names;
-  for (const auto& c : e.controllers)
+  for (const auto& c : e.controllers) {
     if (!names.insert(c.name).second) throw InvalidSetting("experiment.controllers", "names '" + c.name + "' twice");
+    if (!plain_name(c.name))
+      throw InvalidSetting("experiment.controllers[].name", "must be lower-case letters, digits, - or _ (got '" + c.name + "')");
+  }
   const json& rows = field(j, "rows", "experiment");
   if (!rows.is_array() || rows.empty()) throw InvalidSetting("experiment.rows", "must be a non-empty list");
   for (const auto& r : rows) {
@@ -140,6 +160,15 @@ Experiment parse_experiment(const json& j) {
     e.rows.push_back({typed<std::string>(field(r, "label", "experiment.rows[]"), "rows[].label"),
                       r.value("settings", json::object()), r.value("paper", json()),
                       r.value("trajectories", false)});
+    const ExperimentRow& row = e.rows.back();
+    if (row.label.empty() || row.label.find_first_of("\"\n\r|") != std::string::npos)
+      throw InvalidSetting("experiment.rows[].label", "must be non-empty, without quotes, | or line breaks");
+    if (!row.paper.is_null()) {
+      if (!row.paper.is_object()) throw InvalidSetting("experiment.rows[].paper", "must be an object like {\"new\": 96}");
+      for (const auto& [k, v] : row.paper.items())
+        if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 100)
+          throw InvalidSetting("experiment.rows[].paper." + k, "must be a success rate in % (0..100)");
+    }
   }
   const json& success = field(j, "success", "experiment");
   e.success_rule = typed<std::string>(field(success, "rule", "experiment.success"), "experiment.success.rule");
@@ -189,12 +218,18 @@ Experiment parse_experiment(const json& j) {
   return e;
 }
 
+}  // namespace
+
 Config trial_config(const Experiment& e, const json& candidate, const ExperimentRow& row,
                     const ExperimentController& controller, std::uint64_t seed) {
   Config c = default_config(e.system);
-  for (const json* part : {&e.settings, &candidate, &row.settings, &controller.settings}) {
+  const std::pair<const json*, const char*> parts[] = {{&e.settings, "experiment.settings"},
+                                                       {&candidate, "experiment.calibration.candidates[]"},
+                                                       {&row.settings, "experiment.rows[].settings"},
+                                                       {&controller.settings, "experiment.controllers[].settings"}};
+  for (const auto& [part, where] : parts) {
     if (part->contains("system") || part->contains("seed"))
-      throw InvalidSetting("experiment.settings", "system and seed are set by the experiment, not its parts");
+      throw InvalidSetting(where, "must not set system or seed (the experiment sets them)");
     apply_json(c, *part);
   }
   c.seed = seed;
@@ -250,10 +285,11 @@ Trial run_trial(const Experiment& e, const System& system, const json& candidate
               {"steps_executed", ep.controls.cols()},
               {"true_jumps", jumps},
               {"nonfinite_samples", ep.nonfinite_samples},
-              {"ess_min", ep.min_effective_sample_size},
-              {"ess_p10", quantile(ep.effective_sample_sizes, 0.1)},
-              {"ess_median", median(ep.effective_sample_sizes)},
-              {"ess_p90", quantile(ep.effective_sample_sizes, 0.9)},
+              // An episode aborted before its first iteration averaged nothing: ESS 0.
+              {"ess_min", ep.effective_sample_sizes.empty() ? 0.0 : ep.min_effective_sample_size},
+              {"ess_p10", ep.effective_sample_sizes.empty() ? 0.0 : quantile(ep.effective_sample_sizes, 0.1)},
+              {"ess_median", ep.effective_sample_sizes.empty() ? 0.0 : median(ep.effective_sample_sizes)},
+              {"ess_p90", ep.effective_sample_sizes.empty() ? 0.0 : quantile(ep.effective_sample_sizes, 0.9)},
               {"samples", c.samples},
               {"aborted", ep.aborted},
               {"final_state", std::vector<double>(last.data(), last.data() + last.size())}};
@@ -270,9 +306,35 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
+// A number of a record that may be null (NaN written by nlohmann as null).
+double number_of(const json& r, const char* key) {
+  const json& v = r.at(key);
+  return v.is_null() ? std::nan("") : v.get<double>();
+}
+
+// The fields every trial record must have, and their JSON types (numbers may be null: NaN).
+bool record_has_schema(const json& r) {
+  if (!r.is_object()) return false;
+  for (const char* k : {"key", "phase", "controller", "outcome", "task"})
+    if (!r.contains(k) || !r[k].is_string()) return false;
+  for (const char* k : {"row", "trial", "samples", "true_jumps", "nonfinite_samples", "steps_executed"})
+    if (!r.contains(k) || !r[k].is_number_integer()) return false;
+  for (const char* k : {"success", "task_success", "aborted"})
+    if (!r.contains(k) || !r[k].is_boolean()) return false;
+  for (const char* k : {"running_cost", "ess_min", "ess_p10", "ess_median", "ess_p90"})
+    if (!r.contains(k) || !(r[k].is_number() || r[k].is_null())) return false;
+  return r.contains("final_state") && r["final_state"].is_array();
+}
+
+bool timing_has_schema(const json& r) {
+  return r.is_object() && r.contains("key") && r["key"].is_string() && r.contains("seconds") &&
+         r["seconds"].is_number() && r.contains("threads") && r["threads"].is_number_integer();
+}
+
 // Reads the records of a .jsonl file; a last line without its newline is an interrupted append
-// and is cut off (the trial reruns); any other malformed line is refused.
-std::vector<json> read_records(const fs::path& p, bool repair) {
+// and is cut off (the trial reruns); any other malformed line, or a record without the fields
+// of this version, is refused naming the file and line.
+std::vector<json> read_records(const fs::path& p, bool repair, bool (*schema)(const json&) = record_has_schema) {
   std::vector<json> records;
   if (!fs::exists(p)) return records;
   if (fs::is_directory(p)) throw InvalidSetting("results", "'" + p.string() + "' is a directory");
@@ -286,10 +348,10 @@ std::vector<json> read_records(const fs::path& p, bool repair) {
     }
     try {
       records.push_back(json::parse(text.substr(start, end - start)));
-      if (!records.back().is_object() || !records.back().contains("key")) throw std::runtime_error("no key");
+      if (!schema(records.back())) throw std::runtime_error("schema");
     } catch (const std::exception&) {
       throw InvalidSetting("results", "'" + p.string() + "' line " + std::to_string(line) +
-                                          " is corrupted; delete the folder or that line to go on");
+                                          " is corrupted or from another version; delete the folder or that line to go on");
     }
     start = end + 1;
     ++line;
@@ -413,8 +475,8 @@ std::vector<CandidateSummary> summarize_calibration(const Experiment& e, const s
       int s = 0;
       for (int t = 0; t < e.calibration_trials; ++t) {
         const json& r = done.at(job_key(true, static_cast<int>(k), name, t));
-        s += r["success"].get<bool>() && r["task_success"].get<bool>();
-        ess.push_back(r["ess_median"].get<double>() / r["samples"].get<double>());
+        s += r.at("success").get<bool>() && r.at("task_success").get<bool>();
+        ess.push_back(number_of(r, "ess_median") / r.at("samples").get<double>());
       }
       out[k].successes[name] = s;
       out[k].ess_fraction[name] = median(ess);
@@ -472,7 +534,8 @@ Folder load_folder(const fs::path& dir, bool repair) {
   Folder f;
   f.dir = dir;
   for (const char* file : {"calibration.jsonl", "trials.jsonl"})
-    for (auto& r : read_records(dir / file, repair)) f.done[r["key"].get<std::string>()] = r;
+    for (auto& r : read_records(dir / file, repair)) f.done[r.at("key").get<std::string>()] = r;
+  if (repair) (void)read_records(dir / "timing.jsonl", true, timing_has_schema);  // cut an interrupted append
   return f;
 }
 
@@ -532,7 +595,8 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
         if (!folder.done.count(key)) append_record(file, record);
         folder.done[key] = record;
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        append_record(timing, {{"key", key}, {"seconds", seconds}, {"threads", omp_get_max_threads()}});
+        append_record(timing, {{"key", key}, {"seconds", seconds}, {"threads", omp_get_max_threads()},
+                               {"commit", MPPI_JUMP_GIT_COMMIT}});
         progress.tick();
       }
     }
@@ -615,13 +679,13 @@ Cell cell_of(const Experiment& e, const std::map<std::string, json>& done, int r
   std::vector<double> ess;
   for (int t = 0; t < e.trials; ++t) {
     const json& rec = done.at(job_key(false, r, name, t));
-    c.successes += rec["success"].get<bool>();
-    c.task_successes += rec["task_success"].get<bool>();
-    c.mean_cost += rec["running_cost"].get<double>() / e.trials;
-    c.mean_jumps += rec["true_jumps"].get<double>() / e.trials;
-    c.nonfinite += rec["nonfinite_samples"].get<long long>();
-    c.aborted += rec["aborted"].get<bool>();
-    ess.push_back(100.0 * rec["ess_median"].get<double>() / rec["samples"].get<double>());
+    c.successes += rec.at("success").get<bool>();
+    c.task_successes += rec.at("task_success").get<bool>();
+    c.mean_cost += number_of(rec, "running_cost") / e.trials;
+    c.mean_jumps += rec.at("true_jumps").get<double>() / e.trials;
+    c.nonfinite += rec.at("nonfinite_samples").get<long long>();
+    c.aborted += rec.at("aborted").get<bool>();
+    ess.push_back(100.0 * number_of(rec, "ess_median") / rec.at("samples").get<double>());
   }
   c.trials = e.trials;
   c.ess_p10 = quantile(ess, 0.1);
@@ -651,54 +715,86 @@ double setting_number(const Experiment& e, const ExperimentRow& row, const std::
   const Config c = trial_config(e, e.candidates[0], row, e.controllers[0], e.seed);
   const json j = to_json(c);
   const json& v = j.at(key);
-  return v.is_number() ? v.get<double>() : v.at(0).get<double>();
+  // A covariance given as a list (diagonal) or a matrix is compared by its first entry.
+  if (v.is_number()) return v.get<double>();
+  return v.at(0).is_number() ? v.at(0).get<double>() : v.at(0).at(0).get<double>();
 }
 
-// Total variance (Fig. 6) and the mean and 95 % band (Figs. 2-5) over the kept trajectories.
+// Total variance (Fig. 6) and the mean and 95 % band (Figs. 2-5) over the kept trajectories of
+// the trials that ran to the end with finite states; the others (aborted: a crash) are counted.
 struct Bands {
   std::vector<std::string> names;
   std::vector<double> time;
   Matrix mean, sd;  // (states + roll) x time
   double total_variance = 0;
+  int used = 0, excluded = 0;
 };
+
+// A kept trajectory: rows of numbers, "nan"/"inf" allowed (an aborted episode's last state).
+Matrix read_trajectory(const fs::path& p, std::vector<std::string>& header) {
+  std::ifstream in(p);
+  std::string line;
+  if (!in || !std::getline(in, line)) throw InvalidSetting("results", "the trajectory '" + p.string() + "' is missing");
+  header.clear();
+  std::stringstream hs(line);
+  for (std::string item; std::getline(hs, item, ',');) header.push_back(item);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string item; std::getline(ls, item, ',');) {
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (item.empty() || *end != '\0') throw InvalidSetting("results", "the trajectory '" + p.string() + "' is corrupted");
+      row.push_back(v);
+    }
+    if (row.size() != header.size()) throw InvalidSetting("results", "the trajectory '" + p.string() + "' is corrupted");
+    rows.push_back(row);
+  }
+  Matrix m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(header.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t c = 0; c < header.size(); ++c) m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
+  return m;
+}
 
 Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::string& controller) {
   Bands b;
   std::vector<Matrix> runs;
+  Eigen::Index longest = 0;
+  std::vector<Matrix> all;
   for (int t = 0; t < e.trials; ++t) {
     std::vector<std::string> header;
-    Matrix m;
-    try {
-      m = read_numeric_csv((dir / trajectory_name(r, controller, t)).string(), &header);
-    } catch (const InvalidSetting&) {
-      throw InvalidSetting("results", "the trajectory of row " + std::to_string(r) + ", " + controller + ", trial " +
-                                          std::to_string(t) + " is missing or unreadable in '" + dir.string() + "'");
-    }
+    all.push_back(read_trajectory(dir / trajectory_name(r, controller, t), header));
     if (b.names.empty()) b.names.assign(header.begin() + 1, header.end());
-    runs.push_back(m);
+    longest = std::max(longest, all.back().rows());
   }
-  const Eigen::Index T = std::min_element(runs.begin(), runs.end(), [](const Matrix& a, const Matrix& c) {
-                           return a.rows() < c.rows();
-                         })->rows();
-  const Eigen::Index n = runs[0].cols() - 1;
+  for (const Matrix& m : all) {
+    if (m.rows() == longest && m.allFinite())
+      runs.push_back(m);
+    else
+      ++b.excluded;
+  }
+  b.used = static_cast<int>(runs.size());
   const bool roll = e.system == "quadrotor";
+  const Eigen::Index n = static_cast<Eigen::Index>(b.names.size());
   const Eigen::Index k = n + (roll ? 1 : 0);
   if (roll) b.names.push_back("roll");
+  const Eigen::Index T = runs.empty() ? 0 : longest;
   b.mean = Matrix::Zero(k, T);
   b.sd = Matrix::Zero(k, T);
   for (Eigen::Index t = 0; t < T; ++t) b.time.push_back(runs[0](t, 0));
   const double K = static_cast<double>(runs.size());
   for (Eigen::Index t = 0; t < T; ++t) {
     for (Eigen::Index i = 0; i < k; ++i) {
-      double sum = 0, sum2 = 0;
+      std::vector<double> v;
       for (const Matrix& m : runs) {
         const Vector s = m.row(t).segment(1, n).transpose();
-        const double v = i < n ? s[i] : roll_of(s);
-        sum += v;
-        sum2 += v * v;
+        v.push_back(i < n ? s[i] : roll_of(s));
       }
-      const double mean = sum / K;
-      const double var = K > 1 ? std::max(0.0, (sum2 - K * mean * mean) / (K - 1)) : 0.0;
+      double mean = 0, ss = 0;  // two passes: the sample variance without cancellation
+      for (double x : v) mean += x / K;
+      for (double x : v) ss += (x - mean) * (x - mean);
+      const double var = K > 1 ? ss / (K - 1) : 0.0;
       b.mean(i, t) = mean;
       b.sd(i, t) = std::sqrt(var);
       if (i < n) b.total_variance += var;  // the states only, not the derived roll
@@ -726,7 +822,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
   md << "- Experiment `" << e.name << "`: system " << e.system << ", " << e.trials << " trials per row and controller, "
      << "seed " << e.seed << " (trial t: the true system's streams are keyed by (seed, t), the same for every row "
      << "and controller, so rows and controllers face common disturbances; the sampler's seed is "
-     << "splitmix64(splitmix64(seed) + t)).\n";
+     << "the seed itself for t = 0, splitmix64(splitmix64(seed) + t) after).\n";
   md << "- Success rule: ";
   if (e.success_rule == "cartpole_balance")
     md << "balanced (within " << e.balance.balance_angle << " rad of upright for " << e.balance.hold_time
@@ -856,7 +952,38 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
                 std::to_string(worse) + ".");
   }
   // Monotone trends: group the rows by every setting but the one that varies.
+  auto paper_of = [&](std::size_t r, const std::string& name) {
+    const json& p = e.rows[r].paper;
+    return p.is_object() && p.contains(name) && p[name].is_number() ? p[name].get<double>() : -1.0;
+  };
+  // A controller the paper reports at 100 % in every row: that is its finding.
+  for (const std::string name : {"new", "old"}) {
+    bool perfect = true;
+    int rows_perfect = 0;
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      perfect &= paper_of(r, name) == 100.0;
+      rows_perfect += cells[r][name].successes == cells[r][name].trials;
+    }
+    if (perfect)
+      verdict(name + " MPPI succeeds in every trial of every row (the paper: 100 % throughout)",
+              rows_perfect == static_cast<int>(e.rows.size()),
+              "every trial succeeded in " + std::to_string(rows_perfect) + " of " + std::to_string(e.rows.size()) + " rows.");
+  }
   auto trend = [&](const std::string& key, const std::string& other, const std::string& text) {
+    // Whether the paper's rows of a group show fewer successes at larger values of `key`.
+    auto paper_shows_trend = [&](const std::string& name) {
+      std::map<std::pair<double, double>, std::vector<std::pair<double, double>>> g;
+      for (std::size_t r = 0; r < e.rows.size(); ++r)
+        g[{setting_number(e, e.rows[r], other), setting_number(e, e.rows[r], "samples")}].push_back(
+            {setting_number(e, e.rows[r], key), paper_of(r, name)});
+      bool shows = false;
+      for (auto& [k, m] : g) {
+        if (m.size() < 2) continue;
+        std::sort(m.begin(), m.end());
+        shows |= m.back().second >= 0 && m.back().second < m.front().second;
+      }
+      return shows;
+    };
     std::map<std::pair<double, double>, std::vector<std::pair<double, int>>> groups;
     for (std::size_t r = 0; r < e.rows.size(); ++r)
       groups[{setting_number(e, e.rows[r], other), setting_number(e, e.rows[r], "samples")}].push_back(
@@ -880,7 +1007,8 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
         monotone &= last > first;
         evidence += "; ";
       }
-      if (any)
+      // Stated only where the paper's own numbers show the trend for this controller.
+      if (any && paper_shows_trend(name))
         verdict(name + " MPPI fails more often as " + text + " grows", monotone,
                 evidence + "confirmed means never fewer failures at a larger value, and more at the largest than at the smallest.");
     }
@@ -896,6 +1024,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
   bands_csv << "row,label,samples,controller,state,t,mean,lower,upper\n";
   tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance\n";
   std::map<std::string, double> tv;
+  std::string excluded_note;
   for (std::size_t r = 0; r < e.rows.size(); ++r) {
     if (!e.rows[r].trajectories) continue;
     any_traj = true;
@@ -914,6 +1043,8 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
              << setting_number(e, e.rows[r], "nu") << ',' << c.name << ',' << fmt("%.9g", b.total_variance) << '\n';
       tv[std::to_string(r) + "/" + c.name] = b.total_variance;
       summary["rows"][r]["controllers"][c.name]["total_variance"] = b.total_variance;
+      summary["rows"][r]["controllers"][c.name]["variance_trials"] = {{"used", b.used}, {"excluded_aborted", b.excluded}};
+      if (b.excluded) excluded_note += e.rows[r].label + " " + c.name + ": " + std::to_string(b.excluded) + "; ";
     }
   }
   if (any_traj) {
@@ -921,7 +1052,8 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
     write_file_atomically((dir / "total_variance.csv").string(), [&](std::ostream& out) { out << tv_csv.str(); });
     // More samples, lower variance (Fig. 6): pairs of kept rows that differ only in M.
     md << "\n### Total variance (Fig. 6)\n\nΣ over states and kept time points (every " << e.trajectory_stride
-       << " steps) of the variance over trials.\n\n| row | M |";
+       << " steps) of the variance over trials; trials whose episode aborted (a non-finite state) are left out"
+       << (excluded_note.empty() ? std::string(" (none was)") : " (" + excluded_note + ")") << ".\n\n| row | M |";
     for (const auto& c : e.controllers) md << " " << c.name << " |";
     md << "\n|---|---|";
     for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
@@ -933,6 +1065,49 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
       md << "\n";
     }
     md << "\n";
+    // Section VI.B's findings on the spread (Figs. 2-3 and 6), over the kept rows: low and high
+    // Σ_J are the smallest and largest kept, small and large M likewise.
+    double lo_j = 1e300, hi_j = -1e300, lo_m = 1e300, hi_m = -1e300;
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      if (!e.rows[r].trajectories) continue;
+      lo_j = std::min(lo_j, setting_number(e, e.rows[r], "sigma_j"));
+      hi_j = std::max(hi_j, setting_number(e, e.rows[r], "sigma_j"));
+      lo_m = std::min(lo_m, setting_number(e, e.rows[r], "samples"));
+      hi_m = std::max(hi_m, setting_number(e, e.rows[r], "samples"));
+    }
+    auto kept_row = [&](double sj, double m) {
+      for (std::size_t r = 0; r < e.rows.size(); ++r)
+        if (e.rows[r].trajectories && setting_number(e, e.rows[r], "sigma_j") == sj &&
+            setting_number(e, e.rows[r], "samples") == m)
+          return static_cast<int>(r);
+      return -1;
+    };
+    auto tv_of = [&](int r, const char* name) { return tv[std::to_string(r) + "/" + name]; };
+    if (lo_j < hi_j) {
+      std::string ev;
+      bool all = true;
+      for (double m : {lo_m, hi_m}) {
+        const int r = kept_row(lo_j, m);
+        if (r < 0 || (m == hi_m && lo_m == hi_m)) continue;
+        all &= tv_of(r, "old") < tv_of(r, "new");
+        ev += e.rows[r].label + ": old " + fmt("%.4g", tv_of(r, "old")) + ", new " + fmt("%.4g", tv_of(r, "new")) + "; ";
+      }
+      if (!ev.empty()) verdict("At low jump amplitude old MPPI has (slightly) lower total variance than new (Fig. 6)", all, ev);
+      const int high_small = kept_row(hi_j, lo_m);
+      if (high_small >= 0)
+        verdict("At high jump amplitude old MPPI's trajectories spread more than new's (Figs. 2-3)",
+                tv_of(high_small, "old") > tv_of(high_small, "new"),
+                e.rows[high_small].label + ": old " + fmt("%.4g", tv_of(high_small, "old")) + ", new " +
+                    fmt("%.4g", tv_of(high_small, "new")) + ".");
+      const int high_large = kept_row(hi_j, hi_m);
+      if (high_small >= 0 && high_large >= 0 && high_large != high_small) {
+        const double d_small = std::abs(tv_of(high_small, "old") - tv_of(high_small, "new"));
+        const double d_large = std::abs(tv_of(high_large, "old") - tv_of(high_large, "new"));
+        verdict("At high jump amplitude more samples reduce the difference in total variance (Fig. 6)", d_large < d_small,
+                "|old − new| " + fmt("%.4g", d_small) + " at M " + fmt("%g", lo_m) + ", " + fmt("%.4g", d_large) +
+                    " at M " + fmt("%g", hi_m) + ".");
+      }
+    }
     for (const std::string name : {"new", "old"}) {
       int pairs = 0, lower = 0;
       std::string evidence;
@@ -1007,14 +1182,17 @@ void write_provenance(const fs::path& dir, const std::vector<fs::path>& sources)
   double seconds = 0;
   long trials = 0;
   std::set<int> threads;
+  std::set<std::string> commits;
   for (const auto& s : sources)
-    for (const json& r : read_records(s / "timing.jsonl", false)) {
-      seconds += r["seconds"].get<double>();
+    for (const json& r : read_records(s / "timing.jsonl", false, timing_has_schema)) {
+      seconds += r.at("seconds").get<double>();
       ++trials;
-      threads.insert(r["threads"].get<int>());
+      threads.insert(r.at("threads").get<int>());
+      commits.insert(r.contains("commit") && r["commit"].is_string() ? r["commit"].get<std::string>() : "unknown");
     }
   json p = provenance();
   p.update({{"threads_used", std::vector<int>(threads.begin(), threads.end())},
+            {"commits_that_ran_trials", std::vector<std::string>(commits.begin(), commits.end())},
                   {"episodes_timed", trials},
                   {"episode_seconds_total", seconds},
             {"note", "episode_seconds_total sums the wall time of every episode run (reruns after an "
@@ -1102,10 +1280,18 @@ int run_reproduce(const ReproduceOptions& o) {
       for (const auto& s : o.merge_from) {
         const fs::path d = fs::path(s) / name;
         if (!fs::exists(d / "manifest.json")) continue;
-        const json m = json::parse(read_text(d / "manifest.json"));
+        json m;
+        try {
+          m = json::parse(read_text(d / "manifest.json"));
+        } catch (const json::exception&) {
+          throw InvalidSetting("from", "'" + (d / "manifest.json").string() + "' is corrupted");
+        }
+        if (!m.is_object() || !m.contains("experiment") || !m["experiment"].is_object() ||
+            (m.contains("shard") && !m["shard"].is_string()))
+          throw InvalidSetting("from", "'" + (d / "manifest.json").string() + "' is not a manifest of this version");
         if (experiment.is_null()) experiment = m["experiment"];
         if (m["experiment"] != experiment) throw InvalidSetting("from", "'" + d.string() + "' ran another experiment");
-        const Shard sh = parse_shard(m.value("shard", std::string()));
+        const Shard sh = parse_shard(m.contains("shard") ? m["shard"].get<std::string>() : std::string());
         if (count && sh.count != count) throw InvalidSetting("from", "'" + d.string() + "' is from another split");
         count = sh.count;
         if (!seen.insert(sh.index).second) throw InvalidSetting("from", "shard " + std::to_string(sh.index) + " given twice");
@@ -1124,15 +1310,12 @@ int run_reproduce(const ReproduceOptions& o) {
       with_trials["trials"] = o.trials > 0 ? o.trials : shipped_or_recorded_trials(merged.done);
       const Experiment e = parse_experiment(with_trials);
       if (!complete(e, merged.done))
-        throw InvalidSetting("from", name + ": the shards are not finished; rerun them (they resume) and merge again");
+        throw InvalidSetting("from", name + ": the shards do not hold every trial of " + std::to_string(e.trials) +
+                                         " (rerun them, they resume, or give --trials) and merge again");
       const fs::path dest = out / name;
       claim_folder(dest, manifest_of(e, {}));
-      for (const char* file : {"calibration.jsonl", "trials.jsonl"}) {
-        const bool cal = std::string(file) == "calibration.jsonl";
-        write_file_atomically((dest / file).string(), [&](std::ostream& os) {
-          for (const json* r : canonical(e, merged.done, cal)) os << r->dump() << '\n';
-        });
-      }
+      merged.dir = dest;
+      rewrite_canonically(e, merged);  // every record, as one process would hold them
       for (const auto& s : sources)
         if (fs::exists(s / "trajectories")) {
           fs::create_directories(dest / "trajectories");

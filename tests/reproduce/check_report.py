@@ -121,6 +121,13 @@ def check_experiment(d):
     v = [x for x in summary["verdicts"] if x["finding"].startswith("New MPPI succeeds at least as often")]
     check(len(v) == 1 and v[0]["confirmed"] == (ge == len(e["rows"])), f"{d}: verdict new >= old")
 
+    # A controller the paper reports at 100 % everywhere: the verdict is "every trial of every row".
+    for name in ("new", "old"):
+        if all(isinstance(r.get("paper"), dict) and r["paper"].get(name) == 100 for r in e["rows"]):
+            v = [x for x in summary["verdicts"] if x["finding"].startswith(name + " MPPI succeeds in every trial")]
+            check(len(v) == 1 and v[0]["confirmed"] == all(counts[(i, name)] == K for i in range(len(e["rows"]))),
+                  f"{d}: verdict {name} perfect")
+
     # Fig. 6: total variance from the kept trajectories (sample variance over trials).
     for i, row in enumerate(e["rows"]):
         if not row.get("trajectories"):
@@ -131,14 +138,20 @@ def check_experiment(d):
                 with open(os.path.join(d, "trajectories", f"r{i}-{name}-t{t}.csv"), encoding="utf-8") as f:
                     rows = list(csv.reader(f))[1:]
                 runs.append([[float(x) for x in r[1:]] for r in rows])
-            T = min(len(r) for r in runs)
+            # Aborted episodes (shorter, or a non-finite state) are left out and counted.
+            T = max(len(r) for r in runs)
+            kept = [r for r in runs if len(r) == T and all(math.isfinite(v) for row in r for v in row)]
+            got = summary["rows"][i]["controllers"][name]["variance_trials"]
+            check((got["used"], got["excluded_aborted"]) == (len(kept), K - len(kept)), f"{d}: row {i} {name} kept trials")
+            runs, K_all, K = kept, K, len(kept)
             total = 0.0
             for t in range(T):
                 for s in range(len(runs[0][0])):
                     xs = [r[t][s] for r in runs]
                     mean = sum(xs) / K
                     total += sum((x - mean) ** 2 for x in xs) / (K - 1) if K > 1 else 0.0
-            close(summary["rows"][i]["controllers"][name]["total_variance"], total, f"{d}: row {i} {name} total variance", 1e-8)
+            close(summary["rows"][i]["controllers"][name]["total_variance"], total, f"{d}: row {i} {name} total variance", 1e-10)
+            K = K_all
 
     # Fig. 1: the first trial where old failed and new succeeded.
     if e.get("figure1_row", -1) >= 0:

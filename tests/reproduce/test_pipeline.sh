@@ -14,7 +14,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 same() {
   for e in table1 table2; do
     [ -d "$2/$e" ] || continue
-    for f in manifest.json calibration.jsonl trials.jsonl report.md summary.json trials.csv; do
+    for f in manifest.json calibration.jsonl trials.jsonl report.md summary.json trials.csv bands.csv \
+             total_variance.csv figure1_new.csv figure1_old.csv; do
       [ -f "$1/$e/$f" ] || continue
       cmp -s "$1/$e/$f" "$2/$e/$f" || fail "$1/$e/$f differs from $2/$e/$f"
     done
@@ -32,18 +33,20 @@ done
 for f in figure1_new.csv figure1_old.csv; do [ -s "$work/one/table1/$f" ] || fail "$f missing"; done
 for f in bands.csv total_variance.csv; do [ -s "$work/one/table2/$f" ] || fail "$f missing"; done
 
-# 2. Killed with -9 after some trials, then resumed: the same bytes.
-"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --no-figures 2>/dev/null &
+# 2. Killed with -9 after some trials, then resumed: the same bytes (24 trials, so that the
+#    kill lands mid-run; the oracle for it is an uninterrupted 24-trial run).
+"$bin" reproduce table1 --experiment "$t1" --out "$work/one24" --trials 24 --no-figures 2>/dev/null
+"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --trials 24 --no-figures 2>/dev/null &
 pid=$!
-for _ in $(seq 1 400); do
-  [ "$(cat "$work/killed/table1/trials.jsonl" 2>/dev/null | wc -l)" -ge 30 ] && break
-  sleep 0.01
+for _ in $(seq 1 2000); do
+  [ "$(cat "$work/killed/table1/trials.jsonl" 2>/dev/null | wc -l)" -ge 40 ] && break
+  sleep 0.005
 done
 kill -9 $pid 2>/dev/null || true
 wait $pid 2>/dev/null || true
-[ ! -f "$work/killed/table1/report.md" ] || echo "note: the run finished before the kill" >&2
-"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --no-figures 2>/dev/null
-same "$work/one" "$work/killed"
+[ ! -f "$work/killed/table1/report.md" ] || fail "the run finished before the kill: resume untested"
+"$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --trials 24 --no-figures 2>/dev/null
+same "$work/one24" "$work/killed"
 
 # 3. An append cut mid-line (a kill during the write): the partial record is dropped and rerun.
 mkdir -p "$work/cut/table1"
@@ -67,14 +70,15 @@ echo "$msg" | grep -q "trials.jsonl' line 5 is corrupted" || fail "corrupted rec
 # 5. Other arguments in the same folder are refused, not mixed: another experiment (here the
 #    seed changed), or a shard of it.
 sed 's/"seed": 20170101/"seed": 20170102/' "$t1" > "$work/other_seed.json"
-for args in "--experiment $work/other_seed.json" "--experiment $t1 --shard 0/2"; do
+for args in "$work/other_seed.json|" "$t1|0/2"; do
+  exp=${args%|*} sh=${args#*|}
   set +e
-  msg=$("$bin" reproduce table1 $args --out "$work/one" --no-figures 2>&1); rc=$?
+  msg=$("$bin" reproduce table1 --experiment "$exp" ${sh:+--shard "$sh"} --out "$work/one" --no-figures 2>&1); rc=$?
   set -e
   [ $rc -eq 2 ] || fail "mixed arguments ($args): exit $rc"
   echo "$msg" | grep -q "holds a run with other arguments" || fail "mixed arguments ($args): '$msg'"
 done
-same "$work/one" "$work/killed"
+same "$work/one24" "$work/killed"
 
 # 5b. A folder grown from 2 to 4 trials (trial t does not depend on the count): the same bytes.
 "$bin" reproduce table1 --experiment "$t1" --out "$work/grown" --trials 2 --no-figures 2>/dev/null

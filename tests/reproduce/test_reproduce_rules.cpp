@@ -135,10 +135,22 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
   EXPECT_NE(error_of(j).find("experiment.controllers"), std::string::npos);
   j = good;
   j["rows"][0]["settings"]["nu"] = 60.0;  // ν Δt ≥ 1
-  EXPECT_NE(error_of(j).find("nu"), std::string::npos);
+  EXPECT_NE(error_of(j).find("nu*dt must be < 1"), std::string::npos) << error_of(j);
   j = good;
   j["rows"][0]["settings"]["seed"] = 3;
-  EXPECT_NE(error_of(j).find("seed"), std::string::npos);
+  EXPECT_NE(error_of(j).find("experiment.rows[].settings: must not set system or seed"), std::string::npos) << error_of(j);
+  j = good;
+  j["rows"][0]["paper"] = {{"new", 101}};
+  EXPECT_NE(error_of(j).find("experiment.rows[].paper.new"), std::string::npos) << error_of(j);
+  j = good;
+  j["rows"][0]["label"] = "a \"quoted\" row";
+  EXPECT_NE(error_of(j).find("experiment.rows[].label"), std::string::npos) << error_of(j);
+  j = good;
+  j["controllers"][2]["name"] = "new/sg";
+  EXPECT_NE(error_of(j).find("experiment.controllers[].name"), std::string::npos) << error_of(j);
+  j = good;
+  j["trajectory_stride"] = "five";  // a wrong type read with a default: named, exit 2, not an internal error
+  EXPECT_NE(error_of(j).find("experiment"), std::string::npos) << error_of(j);
   j = good;
   j.erase("calibration");
   EXPECT_NE(error_of(j).find("experiment.calibration"), std::string::npos);
