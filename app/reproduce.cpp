@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -545,17 +546,27 @@ bool owned(const Shard& shard, int row, int trial, int rows) {
   return (static_cast<long long>(trial) * rows + row) % shard.count == shard.index;
 }
 
+// The jobs of a phase: rows (calibration: candidates) x trials x controllers.
+struct Phase {
+  int rows, trials;
+  std::vector<std::string> names;
+};
+
+Phase phase_of(const Experiment& e, bool calibration) {
+  Phase p{calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size()),
+          calibration ? e.calibration_trials : e.trials, {}};
+  if (calibration)
+    p.names = calibrated_controllers();
+  else
+    for (const auto& c : e.controllers) p.names.push_back(c.name);
+  return p;
+}
+
 // Runs every job of `phase` that the folder does not hold and the shard owns.
 void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen, const Shard& shard,
               Progress& progress) {
   const auto system = make_system(e.system);
-  const int rows = calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size());
-  const int trials = calibration ? e.calibration_trials : e.trials;
-  std::vector<std::string> names;
-  if (calibration)
-    names = calibrated_controllers();
-  else
-    for (const auto& c : e.controllers) names.push_back(c.name);
+  const auto [rows, trials, names] = phase_of(e, calibration);
   const fs::path file = folder.dir / (calibration ? "calibration.jsonl" : "trials.jsonl");
   fs::path timing = folder.dir / "timing.jsonl";
   // Trial-major: every row gets trial t before any row gets trial t + 1, so an interrupted run
@@ -623,13 +634,7 @@ long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
 // uninterrupted process appends them in; a merge or a resume writes the same bytes.
 std::vector<const json*> canonical(const Experiment& e, const std::map<std::string, json>& done, bool calibration) {
   std::vector<const json*> out;
-  const int rows = calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size());
-  const int trials = calibration ? e.calibration_trials : e.trials;
-  std::vector<std::string> names;
-  if (calibration)
-    names = calibrated_controllers();
-  else
-    for (const auto& c : e.controllers) names.push_back(c.name);
+  const auto [rows, trials, names] = phase_of(e, calibration);
   for (int t = 0; t < trials; ++t)
     for (int r = 0; r < rows; ++r)
       for (const auto& n : names) {
@@ -903,33 +908,28 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
 
   md << "\n### Effective sample size per row and controller\n\n"
         "10th percentile, median and 90th percentile over the trials of each episode's median ESS, in % of M.\n\n"
-        "| row |";
-  for (const auto& c : e.controllers) md << " " << c.name << " |";
-  md << "\n|---|";
-  for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
-  md << "\n";
-  for (std::size_t r = 0; r < e.rows.size(); ++r) {
-    md << "| " << e.rows[r].label << " |";
-    for (const auto& c : e.controllers) {
-      const Cell& cell = cells[r][c.name];
-      md << " " << fmt("%.1f", cell.ess_p10) << " / " << fmt("%.1f", cell.ess_median) << " / " << fmt("%.1f", cell.ess_p90)
-         << " |";
-    }
+        "";
+  // A table of one cell per row and controller.
+  auto per_row_table = [&](const std::function<std::string(const Cell&)>& cell_text) {
+    md << "| row |";
+    for (const auto& c : e.controllers) md << " " << c.name << " |";
+    md << "\n|---|";
+    for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
     md << "\n";
-  }
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      md << "| " << e.rows[r].label << " |";
+      for (const auto& c : e.controllers) md << " " << cell_text(cells[r][c.name]) << " |";
+      md << "\n";
+    }
+  };
+  per_row_table([&](const Cell& cell) {
+    return fmt("%.1f", cell.ess_p10) + " / " + fmt("%.1f", cell.ess_median) + " / " + fmt("%.1f", cell.ess_p90);
+  });
 
   md << "\n### The system's own task rule\n\nSuccesses under `" << e.system
      << "`'s evaluate_task (cart pole: upright through the final second; quadrotor: no crash and within 1 m of the "
-        "target at the end), beside the table's rule above.\n\n| row |";
-  for (const auto& c : e.controllers) md << " " << c.name << " |";
-  md << "\n|---|";
-  for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
-  md << "\n";
-  for (std::size_t r = 0; r < e.rows.size(); ++r) {
-    md << "| " << e.rows[r].label << " |";
-    for (const auto& c : e.controllers) md << " " << cells[r][c.name].task_successes << "/" << e.trials << " |";
-    md << "\n";
-  }
+        "target at the end), beside the table's rule above.\n\n";
+  per_row_table([&](const Cell& cell) { return std::to_string(cell.task_successes) + "/" + std::to_string(e.trials); });
 
   // Findings of the paper, checked.
   md << "\n## The paper's findings, checked\n\n";

@@ -76,6 +76,17 @@ def episode(path):
     return t, x, a, tn, eps, jump
 
 
+def label_panels(ax, panels):
+    """Titles, y labels, grid and legend of a 2x2 figure; t [s] under the bottom row."""
+    for a, (title, ylabel) in zip(ax.flat, panels):
+        a.set_title(title)
+        a.set_ylabel(ylabel)
+        a.grid(alpha=0.3)
+        a.legend(loc="best", fontsize="small")
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+
+
 def figure1(out_dir):
     d = os.path.join(out_dir, "table1")
     runs = {c: episode(os.path.join(d, f"figure1_{c}.csv")) for c in ("new", "old")}
@@ -97,13 +108,7 @@ def figure1(out_dir):
         ax[1, 1].plot(tn, jump, **noise)
     panels = [("cart position", "x [m]"), ("pole angle from upright", "angle [rad]"),
               ("Gaussian noise", "ε"), ("Poisson noise", "jump size")]
-    for a, (title, ylabel) in zip(ax.flat, panels):
-        a.set_title(title)
-        a.set_ylabel(ylabel)
-        a.grid(alpha=0.3)
-        a.legend(loc="best", fontsize="small")
-    for a in ax[1]:
-        a.set_xlabel("t [s]")
+    label_panels(ax, panels)
     fig.suptitle(f"Figure 1: cart-pole{trial} — new and old MPPI under the same disturbances")
     fig.tight_layout()
     save(fig, out_dir, 1)
@@ -149,12 +154,7 @@ def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what):
             colour, ls = style(c, order)
             a.fill_between(t, lower, upper, color=colour, alpha=0.25, linewidth=0)
             a.plot(t, mean, color=colour, linestyle=ls, label=c)
-        a.set_title(title)
-        a.set_ylabel(ylabel)
-        a.grid(alpha=0.3)
-        a.legend(loc="best", fontsize="small")
-    for a in ax[1]:
-        a.set_xlabel("t [s]")
+    label_panels(ax, [(title, ylabel) for _, title, ylabel in states])
     _, nu, _, _ = rows[row]
     fig.suptitle(f"Figure {n}: quadrotor {what}, {samples:g} samples, ν={nu:g}, Σ$_J$={sigma_j:g}"
                  " — mean and 95 % band over trials")
