@@ -851,7 +851,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
   for (std::size_t k = 0; k < cal.size(); ++k) {
     md << "| " << k << " | `" << e.candidates[k].dump() << "` | " << cal[k].successes.at("new") << "/"
        << e.calibration_trials << " | " << cal[k].successes.at("old") << "/" << e.calibration_trials << " | "
-       << fmt("%.1f%%", 100 * cal[k].ess_fraction.at("new")) << " | " << fmt("%.1f%%", 100 * cal[k].ess_fraction.at("old"))
+       << fmt("%.3g%%", 100 * cal[k].ess_fraction.at("new")) << " | " << fmt("%.3g%%", 100 * cal[k].ess_fraction.at("old"))
        << " | " << (static_cast<int>(k) == chosen ? "**chosen**" : "") << " |\n";
     cal_json.push_back({{"candidate", e.candidates[k]}, {"successes", cal[k].successes},
                         {"median_ess_fraction", cal[k].ess_fraction}});
@@ -902,7 +902,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
       md << " " << p.only_first << ", " << p.only_old << ", " << fmt("%.3g", p.p) << " |";
       row_json["controllers"][c.name]["mcnemar_vs_old"] = {{"b", p.only_first}, {"c", p.only_old}, {"p", p.p}};
     }
-    md << " " << fmt("%.1f", cells[r]["new"].ess_median) << " / " << fmt("%.1f", cells[r]["old"].ess_median) << " |\n";
+    md << " " << fmt("%.3g", cells[r]["new"].ess_median) << " / " << fmt("%.3g", cells[r]["old"].ess_median) << " |\n";
     summary["rows"].push_back(row_json);
   }
 
@@ -923,7 +923,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
     }
   };
   per_row_table([&](const Cell& cell) {
-    return fmt("%.1f", cell.ess_p10) + " / " + fmt("%.1f", cell.ess_median) + " / " + fmt("%.1f", cell.ess_p90);
+    return fmt("%.3g", cell.ess_p10) + " / " + fmt("%.3g", cell.ess_median) + " / " + fmt("%.3g", cell.ess_p90);
   });
 
   md << "\n### The system's own task rule\n\nSuccesses under `" << e.system
