@@ -16,7 +16,6 @@
 #include <set>
 #include <sstream>
 
-#include "bench.hpp"
 #include "build_info.hpp"
 #include "experiments.hpp"
 #include "mppi_jump/cartpole.hpp"
@@ -1018,8 +1017,6 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
 
   // Figures 2-6: bands and total variance of the rows that kept trajectories.
   bool any_traj = false;
-  std::ofstream* none = nullptr;
-  (void)none;
   std::ostringstream bands_csv, tv_csv;
   bands_csv << "row,label,samples,controller,state,t,mean,lower,upper\n";
   tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance\n";

@@ -74,7 +74,6 @@ struct ReproduceOptions {
   std::string shard;                 // "i/n"
   std::vector<std::string> merge_from;
   std::string experiment_file;       // run this experiment instead of a shipped one
-  bool progress = false;
   bool draw = true;                  // run scripts/figures.py after the report
 };
 

@@ -4,8 +4,10 @@
 Usage: check_report.py OUT_DIR   (checks each OUT_DIR/<experiment>/ that has a report.md)
 
 Independent of app/reproduce.cpp: the Wilson interval, the exact McNemar test, the quantiles,
-the calibration rule, the verdicts and Fig. 6's total variance are written again here from
-their definitions (standard library only), and compared with summary.json and report.md.
+the calibration rule (its choice), the new >= old and "perfect" verdicts, Fig. 6's total
+variance and Fig. 1's trial are written again here from their definitions (standard library
+only), and compared with summary.json and report.md. Not recomputed: the trend and spread
+verdicts' wording (their inputs, the counts and total variances, are).
 """
 import csv
 import json
@@ -82,6 +84,8 @@ def check_experiment(d):
             frac.append(quantile([r["ess_median"] / r["samples"] for r in rs], 0.5))
         stats.append((succ, min(frac)))
         close(summary["calibration"][k]["median_ess_fraction"]["new"], frac[0], f"{d}: calibration {k} ESS new")
+        close(summary["calibration"][k]["median_ess_fraction"]["old"], frac[1], f"{d}: calibration {k} ESS old")
+        check(sum(summary["calibration"][k]["successes"].values()) == succ, f"{d}: calibration {k} successes")
     threshold = e["calibration"].get("min_ess_fraction", 0.03)
     eligible = [k for k in range(C) if stats[k][1] >= threshold] or list(range(C))
     best = eligible[0]
