@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(mppi_jump VERSION 0.1.0 LANGUAGES CXX)
+project(mppi_jump VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,14 +8,18 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)           # header-only parts: Boost.Math
+# Eigen, OpenMP, Random123 and SLEEF: found by the same file the installed package uses.
+include(cmake/mppi_jump-dependencies.cmake)
+if(NOT mppi_jump_DEPENDENCIES_FOUND)
+  message(FATAL_ERROR "${mppi_jump_DEPENDENCIES_MESSAGE}(bash scripts/setup.sh installs them)")
+endif()
+find_package(Boost 1.74 REQUIRED)           # header-only parts: Boost.Math (program and tests)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
-# SLEEF (libsleef-dev): deterministic elementary functions, the same bits in scalar and vector form.
-find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
-find_library(SLEEF_LIBRARY sleef REQUIRED)
+include(GNUInstallDirs)
+# The libraries are static by default; position-independent so that a shared object (the
+# Python module, a user's plugin) can link them. It changes no floating-point operation.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # Every floating-point operation is the one written: no fused multiply-add contraction (it
 # changes the last bit, and only where the target has FMA), no -march=native. The reference and
@@ -25,10 +29,34 @@ add_compile_options(-ffp-contract=off)
 add_subdirectory(reference)
 add_subdirectory(optimized)
 add_subdirectory(app)
+option(MPPI_JUMP_PYTHON "Build the Python module mppi_jump (python/; needs pybind11-dev)" ON)
+if(MPPI_JUMP_PYTHON)
+  add_subdirectory(python)
+endif()
 option(MPPI_JUMP_BENCHMARKS "Build the benchmarks in bench/" ON)
 if(MPPI_JUMP_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The CMake package: headers, libraries, the program; mppi_jump::reference and
+# mppi_jump::optimized for find_package(mppi_jump 0.2 CONFIG REQUIRED) (docs/packaging.md).
+include(CMakePackageConfigHelpers)
+set(MPPI_JUMP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/mppi_jump CACHE STRING
+    "Where the package's CMake files are installed (relative to the prefix)")
+install(DIRECTORY reference/include/mppi_jump optimized/include/mppi_jump DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS mppi_jump_reference mppi_jump_optimized EXPORT mppi_jumpTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT mppi_jumpTargets NAMESPACE mppi_jump:: DESTINATION ${MPPI_JUMP_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/mppi_jumpConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mppi_jumpConfig.cmake
+                              INSTALL_DESTINATION ${MPPI_JUMP_INSTALL_CMAKEDIR}
+                              PATH_VARS CMAKE_INSTALL_INCLUDEDIR)
+# 0.x: a minor version may change the API, so 0.2 accepts 0.2.y only.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mppi_jumpConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mppi_jumpConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mppi_jumpConfigVersion.cmake
+              cmake/mppi_jump-dependencies.cmake DESTINATION ${MPPI_JUMP_INSTALL_CMAKEDIR})
+install(FILES README.md CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 include(CTest)
 if(BUILD_TESTING)

@@ -29,3 +29,6 @@ target_include_directories(mppi_jump_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 add_executable(mppi-jump main.cpp)
 target_link_libraries(mppi-jump PRIVATE mppi_jump_app mppi_jump::optimized CLI11::CLI11 Boost::headers)
+install(TARGETS mppi-jump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# reproduce draws the figures with this script: installed beside the program's share/ folder.
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/mppi_jump)

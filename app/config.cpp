@@ -1,6 +1,8 @@
 #include "config.hpp"
 
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <sstream>
 
 #include "mppi_jump/cartpole.hpp"
@@ -103,6 +105,20 @@ namespace {
 
 template <class T>
 T get(const nlohmann::json& j, const std::string& key) {
+  // nlohmann converts 2.5 to the int 2 and −1 to the unsigned 2⁶⁴ − 1: refuse both.
+  if constexpr (std::is_integral_v<T>) {
+    const bool integer = std::is_unsigned_v<T> ? j.is_number_unsigned() : j.is_number_integer();
+    if (!integer)
+      throw InvalidSetting(key, std::string("must be ") + (std::is_unsigned_v<T> ? "a non-negative " : "an ") +
+                                    "integer in the config file (got " + j.dump() + ")");
+    if constexpr (std::is_signed_v<T>) {
+      const bool fits = j.is_number_unsigned()
+                            ? j.get<unsigned long long>() <= static_cast<unsigned long long>(std::numeric_limits<T>::max())
+                            : j.get<long long>() >= std::numeric_limits<T>::min() &&
+                                  j.get<long long>() <= std::numeric_limits<T>::max();
+      if (!fits) throw InvalidSetting(key, "is out of range in the config file (got " + j.dump() + ")");
+    }
+  }
   try {
     return j.get<T>();
   } catch (const nlohmann::json::exception&) {
@@ -152,6 +168,25 @@ void apply_json(Config& c, const nlohmann::json& json) {
     else if (key == "initial_state") c.initial_state = get<std::vector<double>>(v, key);
     else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
   }
+}
+
+Config config_from_json(const nlohmann::json& json, const std::string& system) {
+  if (!json.is_object()) throw InvalidSetting("config", "must be a JSON object");
+  std::string name = "cartpole";
+  if (json.contains("system")) name = get<std::string>(json["system"], "system");
+  if (!system.empty()) name = system;
+  Config c = default_config(name);
+  apply_json(c, json);
+  c.system = name;
+  check_choices(c);
+  return c;
+}
+
+void check_choices(const Config& c) {
+  parse_controller(c.controller);
+  parse_law(c.law);
+  parse_jump_scaling(c.jump_scaling);
+  parse_importance_noise(c.importance_noise);
 }
 
 std::unique_ptr<System> make_system(const std::string& name) {
@@ -229,6 +264,16 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
                                                static_cast<Eigen::Index>(c.initial_state.size()));
   reference::validate(system, s);
   return s;
+}
+
+Vector start_state(const MpcSettings& settings, const System& system) {
+  return settings.initial_state.size() ? settings.initial_state : system.default_initial_state();
+}
+
+reference::Sampler controller_sampler(const MpcSettings& settings, const System& system) {
+  SamplerSettings s = settings.sampler;
+  s.sample_jumps = settings.controller == Controller::jump_aware;
+  return reference::make_sampler(system, s);
 }
 
 nlohmann::json to_json(const Config& c) {

@@ -41,6 +41,14 @@ Config default_config(const std::string& system);
 // Apply a JSON object; unknown keys and wrong types are errors naming the key.
 void apply_json(Config& config, const nlohmann::json& json);
 
+// The settings of a `--config` JSON object: the defaults of its "system" (or of `system` when
+// that is non-empty; cartpole when neither is), then every key of the object, then
+// check_choices. The program and the Python module both read settings this way.
+Config config_from_json(const nlohmann::json& json, const std::string& system = "");
+
+// The named choices (controller, law, jump_scaling, importance_noise) are ones there are.
+void check_choices(const Config& config);
+
 // The whole text (surrounding blanks allowed) as one finite number, or nothing.
 std::optional<double> parse_finite_number(const std::string& text);
 
@@ -57,6 +65,12 @@ std::uint64_t trial_sampler_seed(std::uint64_t seed, std::uint64_t trial);
 
 // The library settings for one trial (trial t: its own disturbances and sampler noise).
 MpcSettings make_mpc_settings(const Config& config, const System& system, std::uint64_t trial = 0);
+
+// What one iteration of `update` (and `sample`) starts from: the configured initial state or
+// the system's default, and the sampler of the configured controller (jumps for new, none for
+// old). The program and the Python module share these.
+Vector start_state(const MpcSettings& settings, const System& system);
+reference::Sampler controller_sampler(const MpcSettings& settings, const System& system);
 
 Controller parse_controller(const std::string& text);
 UpdateLaw parse_law(const std::string& text);

@@ -140,16 +140,7 @@ json read_json_file(const std::string& path, const std::string& field = "config"
 Config resolve_config(const SettingFlags& f) {
   json file = json::object();
   if (!f.config_file.empty()) file = read_json_file(f.config_file);
-  if (!file.is_object()) throw InvalidSetting("config", "must be a JSON object");
-  std::string system = "cartpole";
-  if (file.contains("system")) {
-    if (!file["system"].is_string()) throw InvalidSetting("system", "must be a string");
-    system = file["system"].get<std::string>();
-  }
-  if (f.given("system")) system = f.values.at("system");
-  Config c = default_config(system);
-  apply_json(c, file);
-  c.system = system;
+  Config c = config_from_json(file, f.given("system") ? f.values.at("system") : std::string());
   auto text = [&](const std::string& field) -> const std::string* {
     return f.given(field) ? &f.values.at(field) : nullptr;
   };
@@ -172,10 +163,7 @@ Config resolve_config(const SettingFlags& f) {
   if (auto* v = text("importance_noise")) c.importance_noise = *v;
   if (auto* v = text("seed")) c.seed = parse_seed(*v);
   if (auto* v = text("initial_state")) c.initial_state = parse_number_list("initial_state", *v);
-  parse_controller(c.controller);
-  parse_law(c.law);
-  parse_jump_scaling(c.jump_scaling);
-  parse_importance_noise(c.importance_noise);
+  check_choices(c);
   return c;
 }
 
@@ -298,7 +286,9 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
     save = [&, settings_json](const EpisodeCheckpoint& cp) {
       if (cp.next_step % checkpoint_every == 0 || cp.next_step == c.steps)
         write_file_atomically(checkpoint_path, [&](std::ostream& out) {
-          out << checkpoint_to_json(cp, settings_json).dump() << '\n';
+          json j = checkpoint_to_json(cp, settings_json);
+          j["provenance"] = output_provenance(implementation, c.seed);
+          out << j.dump() << '\n';
         });
     };
   }
@@ -307,11 +297,13 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
       resume ? &*resume : nullptr, save);
   if (!trajectory.empty())
     write_file_atomically(trajectory, [&](std::ostream& out) {
+      out << csv_provenance(implementation, c.seed);
       write_episode_csv(out, *system, e, c.dt);
     });
   if (as_json) {
     json s = episode_summary(*system, c, e);
     s["settings"] = to_json(c);
+    s["provenance"] = output_provenance(implementation, c.seed);
     std::cout << s.dump(2) << '\n';
   } else {
     print_episode(*system, c, e);
@@ -360,7 +352,11 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
       s["trial"] = trial;
       record["trials"].push_back(s);
       if (!results_path.empty())
-        write_file_atomically(results_path, [&](std::ostream& out) { out << record.dump(1) << '\n'; });
+        write_file_atomically(results_path, [&](std::ostream& out) {
+          json saved = record;
+          saved["provenance"] = output_provenance(implementation, base.seed);  // of the last writer
+          out << saved.dump(1) << '\n';
+        });
     }
   }
 
@@ -388,7 +384,8 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
                 {"only_new_succeeded", only_new},
                 {"only_old_succeeded", only_old},
                 {"mcnemar_exact_p", p},
-                {"episodes", record["trials"]}};
+                {"episodes", record["trials"]},
+                {"provenance", output_provenance(implementation, base.seed)}};
     std::cout << out.dump(2) << '\n';
   } else {
     std::printf("%s, law %s, %d trial(s) on the same disturbances (nu %g, sigma_j %s, %s jumps)\n",
@@ -450,7 +447,10 @@ int command_simulate(const SettingFlags& f, const std::string& controls_path, co
     e.true_jumps[t] = n.jump;
     e.true_marks.col(t) = n.mark;
   }
-  write_file_atomically(output, [&](std::ostream& out) { write_episode_csv(out, *system, e, c.dt); });
+  write_file_atomically(output, [&](std::ostream& out) {
+    out << csv_provenance("reference", c.seed);  // simulate always steps with the reference
+    write_episode_csv(out, *system, e, c.dt);
+  });
   std::printf("simulated %lld steps of %s, noise %s; final state %s; wrote %s\n",
               static_cast<long long>(T), system->name().c_str(), noise.c_str(),
               vector_text(x).c_str(), output.c_str());
@@ -479,6 +479,7 @@ int command_sample(const SettingFlags& f, unsigned long long iteration, const st
     s.sample_jumps = true;
   }
   write_file_atomically(output, [&](std::ostream& out) {
+    out << csv_provenance("reference", c.seed);  // the streams are the reference's
     out << "sample,step";
     for (Eigen::Index i = 0; i < system->diffusion_dim(); ++i) out << ",eps" << i;
     out << ",jump";
@@ -527,10 +528,8 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
                                                 std::to_string(rows.rows()) + "x" + std::to_string(rows.cols()) + ")");
     U = rows.transpose();
   }
-  const Vector x = settings.initial_state.size() ? settings.initial_state : system->default_initial_state();
-  SamplerSettings s = settings.sampler;
-  s.sample_jumps = settings.controller == Controller::jump_aware;
-  const reference::Sampler sampler = reference::make_sampler(*system, s);
+  const Vector x = start_state(settings, *system);
+  const reference::Sampler sampler = controller_sampler(settings, *system);
   check_implementation();
   const IterationResult r = (implementation == "reference" ? reference::optimize_control_sequence
                                                              : optimized::optimize_control_sequence)(
@@ -565,11 +564,13 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
                                  {"free_energy_estimate",
                                   reference::importance_sampled_free_energy(importance_costs, c.lambda, c.exploration,
                                                                             c.horizon, system->diffusion_dim())}}},
-                {"samples", samples}};
+                {"samples", samples},
+                {"provenance", output_provenance(implementation, c.seed)}};
       out << j.dump() << '\n';
     });
   if (!output.empty())
     write_file_atomically(output, [&](std::ostream& out) {
+      out << csv_provenance(implementation, c.seed);
       for (Eigen::Index i = 0; i < r.controls.rows(); ++i) out << (i ? "," : "") << "u" << i;
       out << '\n';
       for (Eigen::Index j = 0; j < r.controls.cols(); ++j) {
@@ -676,7 +677,8 @@ int main(int argc, char** argv) {
     if (*reproduce) return run_reproduce(reproduce_options);
     if (*bench) {
       bench_options.progress = progress;
-      const json report = run_benchmarks(bench_options);
+      json report = run_benchmarks(bench_options);
+      report["provenance"] = provenance();
       if (as_json)
         std::printf("%s\n", report.dump(2).c_str());
       else

@@ -67,7 +67,12 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
   std::ifstream in(path);
   if (!in) throw InvalidSetting("controls file", "cannot read '" + path + "'");
   std::string line;
-  if (!std::getline(in, line)) throw InvalidSetting("controls file", "'" + path + "' is empty");
+  int line_number = 0;
+  // Leading '#' lines are comments: the provenance line the program writes (csv_provenance).
+  do {
+    if (!std::getline(in, line)) throw InvalidSetting("controls file", "'" + path + "' is empty");
+    ++line_number;
+  } while (!line.empty() && line[0] == '#');
   std::vector<std::string> names;
   {
     std::stringstream ss(line);
@@ -75,7 +80,6 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
     while (std::getline(ss, item, ',')) names.push_back(item);
   }
   std::vector<std::vector<double>> rows;
-  int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;

@@ -20,6 +20,17 @@ nlohmann::json provenance() {
           {"threads", omp_get_max_threads()}};
 }
 
+nlohmann::json output_provenance(const std::string& implementation, unsigned long long seed) {
+  nlohmann::json p = provenance();
+  p["implementation"] = implementation;
+  p["seed"] = seed;
+  return p;
+}
+
+std::string csv_provenance(const std::string& implementation, unsigned long long seed) {
+  return "# mppi-jump provenance " + output_provenance(implementation, seed).dump() + "\n";
+}
+
 std::string version_text() {
   const nlohmann::json p = provenance();
   std::string s = "mppi-jump " + p["version"].get<std::string>() + " (commit " + p["commit"].get<std::string>() + ")\n";

@@ -7,6 +7,11 @@
 namespace mppi_jump::app {
 
 nlohmann::json provenance();
+/// What every JSON output carries: provenance() with the implementation and the seed.
+nlohmann::json output_provenance(const std::string& implementation, unsigned long long seed);
+/// The first line of every CSV output: "# mppi-jump provenance {...}" (the same JSON, one line;
+/// readers skip leading '#' lines: numpy.loadtxt does, pandas with comment='#').
+std::string csv_provenance(const std::string& implementation, unsigned long long seed);
 /// The text of `mppi-jump --version`.
 std::string version_text();
 

@@ -1198,8 +1198,20 @@ void write_provenance(const fs::path& dir, const std::vector<fs::path>& sources)
   write_file_atomically((dir / "provenance.json").string(), [&](std::ostream& out) { out << p.dump(1) << '\n'; });
 }
 
+// scripts/figures.py: installed as <prefix>/share/mppi_jump/figures.py beside <prefix>/bin/mppi-jump;
+// in a build tree, the source tree's copy.
+std::string figure_script() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "mppi_jump" / "figures.py";
+    if (fs::exists(installed, ec)) return installed.string();
+  }
+  return std::string(MPPI_JUMP_SOURCE_DIR) + "/scripts/figures.py";
+}
+
 void draw_figures(const fs::path& out) {
-  const std::string script = std::string(MPPI_JUMP_SOURCE_DIR) + "/scripts/figures.py";
+  const std::string script = figure_script();
   if (!fs::exists(script)) throw InvalidSetting("figures", "the figure script '" + script + "' is missing");
   const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out.string() + "'";
   const int status = std::system(cmd.c_str());

@@ -14,9 +14,10 @@ add_library(mppi_jump_reference
   src/elementary.cpp
 )
 add_library(mppi_jump::reference ALIAS mppi_jump_reference)
+set_target_properties(mppi_jump_reference PROPERTIES EXPORT_NAME reference)
 target_include_directories(mppi_jump_reference PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_include_directories(mppi_jump_reference SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})
-target_include_directories(mppi_jump_reference SYSTEM PRIVATE ${SLEEF_INCLUDE_DIR})
-target_link_libraries(mppi_jump_reference PUBLIC Eigen3::Eigen PRIVATE ${SLEEF_LIBRARY})
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(mppi_jump_reference PUBLIC cxx_std_20)
+target_link_libraries(mppi_jump_reference PUBLIC Eigen3::Eigen mppi_jump_deps::random123
+                      PRIVATE mppi_jump_deps::sleef)
 target_compile_options(mppi_jump_reference PRIVATE -Wall -Wextra -Wpedantic)

@@ -17,6 +17,8 @@ packages=(
   python3 python3-sympy  # symbolic proofs (proofs/), run with /usr/bin/python3
   python3-matplotlib python3-numpy  # reproduce: the figures, drawn from the saved CSV
   parallel               # GNU parallel: reproduce --shard across processes or ssh hosts
+  python3-dev pybind11-dev python3-pybind11  # the Python module mppi_jump (python/)
+  python3-pytest         # its tests (tests/python)
 )
 # SymPy version the golden files in proofs/golden were generated with.
 SYMPY_VERSION_PREFIX="1.11"

@@ -61,7 +61,23 @@ def run_case(program, name, case, workdir, implementation, isa):
     if result.returncode != 0:
         return None, result.stderr.strip()
     with open(trace, "rb") as f:
-        return f.read(), None
+        return without_provenance(f.read()), None
+
+
+def without_provenance(data):
+    """The trace without its "provenance" member (version, commit, CPU, threads: they name the
+    run, not the numbers). It must be there, once, as a flat object."""
+    start = data.find(b'"provenance":{')
+    end = data.find(b"}", start) if start >= 0 else -1
+    if start < 0 or end < 0 or data.count(b'"provenance":') != 1 or b"{" in data[start + 14:end]:
+        raise SystemExit("FAIL: the trace has no single flat \"provenance\" object")
+    json.loads(data[start + 13:end + 1])  # well-formed
+    tail = data[end + 1:]
+    if tail.startswith(b","):
+        tail = tail[1:]
+    elif data[start - 1:start] == b",":
+        start -= 1
+    return data[:start] + tail
 
 
 def first_difference(a, b):

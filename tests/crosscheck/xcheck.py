@@ -320,7 +320,8 @@ class Suite:
 
     def read_csv(self, name):
         with open(self.path(name)) as fh:
-            rows = list(csv.reader(fh))
+            # The program's CSVs open with a "# mppi-jump provenance {...}" line.
+            rows = list(csv.reader(line for line in fh if not line.startswith("#")))
         return rows[0], rows[1:]
 
     def result(self, label, check, command=None):

@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -183,6 +185,53 @@ TEST_F(Cli, RejectsBadControlFiles) {
   expect_rejected("run --trajectory /nonexistent-dir/t.csv --samples 2 --horizon 3 --steps 1", "trajectory");
 }
 
+// Issue 11: every CSV output opens with "# mppi-jump provenance {json}".
+void expect_provenance_line(const std::string& line, const std::string& implementation, unsigned long long seed) {
+  const std::string prefix = "# mppi-jump provenance ";
+  ASSERT_EQ(line.rfind(prefix, 0), 0u) << line;
+  const nlohmann::json p = nlohmann::json::parse(line.substr(prefix.size()));
+  EXPECT_EQ(p.at("program"), "mppi-jump");
+  EXPECT_EQ(p.at("version"), MPPI_JUMP_TEST_VERSION);
+  for (const char* key : {"commit", "compiler", "flags", "cpu", "instruction_set", "vector_lanes", "threads"})
+    EXPECT_TRUE(p.contains(key)) << key;
+  EXPECT_EQ(p.at("implementation"), implementation);
+  EXPECT_EQ(p.at("seed"), seed);
+}
+
+void expect_provenance(const nlohmann::json& j, const std::string& implementation, unsigned long long seed,
+                       const std::string& where) {
+  ASSERT_TRUE(j.is_object() && j.contains("provenance")) << where << " has no provenance";
+  expect_provenance_line("# mppi-jump provenance " + j["provenance"].dump(), implementation, seed);
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// Issue 11: every JSON output names the version, commit, compiler, flags, CPU, kernels,
+// threads, implementation and seed that made it.
+TEST_F(Cli, JsonOutputsCarryProvenance) {
+  const std::string small = " --samples 4 --horizon 5 --steps 3 --seed 42";
+  Result r = run("run --json" + small + " --checkpoint " + path("cp.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_provenance(nlohmann::json::parse(r.output), "optimized", 42, "run --json");
+  expect_provenance(read_json(path("cp.json")), "optimized", 42, "run --checkpoint");
+  r = run("compare --json --implementation reference" + small + " --results " + path("res.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_provenance(nlohmann::json::parse(r.output), "reference", 42, "compare --json");
+  expect_provenance(read_json(path("res.json")), "reference", 42, "compare --results");
+  ASSERT_EQ(run("update" + small + " --trace " + path("t.json") + " --output " + path("u.csv")).status, 0);
+  expect_provenance(read_json(path("t.json")), "optimized", 42, "update --trace");
+  std::ifstream u(path("u.csv"));
+  std::string line;
+  std::getline(u, line);
+  expect_provenance_line(line, "optimized", 42);
+  // The controls it wrote read back as --controls (the provenance line is a comment).
+  r = run("update" + small + " --controls " + path("u.csv"));
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
 TEST_F(Cli, WritesEveryOutputItPromises) {
   write("u.csv", "u0\n1\n-1\n0.5\n");
   Result r = run("simulate --controls " + path("u.csv") + " --noise off --output " + path("sim.csv"));
@@ -190,13 +239,15 @@ TEST_F(Cli, WritesEveryOutputItPromises) {
   std::ifstream sim(path("sim.csv"));
   std::string header;
   std::getline(sim, header);
+  expect_provenance_line(header, "reference", 1);
+  std::getline(sim, header);
   EXPECT_EQ(header, "t,x,x_dot,theta,theta_dot,u0,eps0,jump,mark0");
   r = run("sample --samples 3 --horizon 4 --nu 10 --output " + path("noise.csv"));
   ASSERT_EQ(r.status, 0) << r.output;
   int lines = 0;
   std::ifstream noise(path("noise.csv"));
   for (std::string line; std::getline(noise, line);) ++lines;
-  EXPECT_EQ(lines, 1 + 3 * 4);
+  EXPECT_EQ(lines, 2 + 3 * 4);  // provenance, header, rows
   r = run("update --samples 5 --horizon 6 --trace " + path("trace.json") + " --output " + path("u_new.csv"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(path("trace.json")));
@@ -251,6 +302,10 @@ TEST_F(Cli, SampleWritesTheTrueSystemsStreamsThatRunUses) {
   ASSERT_EQ(run("sample --stream true" + common + " --output " + path("true.csv")).status, 0);
   std::ifstream a(path("run.csv")), b(path("true.csv"));
   std::string line_a, line_b;
+  std::getline(a, line_a);  // # mppi-jump provenance {...}
+  std::getline(b, line_b);
+  expect_provenance_line(line_a, "optimized", 3);
+  expect_provenance_line(line_b, "reference", 3);
   std::getline(a, line_a);  // t,x,x_dot,theta,theta_dot,u0,eps0,jump,mark0
   std::getline(b, line_b);  // sample,step,eps0,jump,mark0
   int rows = 0, jumps = 0;

@@ -3,6 +3,22 @@
 ///     dx = (f(x) + G(x) u) dt + B(x) dw + H(x) dP,
 /// with state cost q(x) (Eq. 3) and terminal cost φ(x) (Eq. 1). Systems are time-invariant
 /// (the paper's t argument is dropped: every system of Section VI is autonomous).
+///
+/// Your own system (examples/double_integrator is a whole project doing this):
+///  - Derive from System and implement the pure virtual functions below: the dimensions,
+///    f, G, B, H, q, φ, a default initial state and evaluate_task. If the noise enters
+///    through the control channel (B = H = G, Section V), derive from ControlChannelSystem
+///    instead and leave out B, H and the noise dimensions.
+///  - Optionally: control limits, u_init, normalize_state, state_names, and noise_channels()
+///    if you know K = B⁺G and J = B⁺H in closed form (the default computes pseudo-inverses
+///    at every step; say noise_channels_constant() when they do not depend on x).
+///  - You get: reference::sample_rollouts, reference::optimize_control_sequence (Eq. 36 or
+///    49) and reference::run_episode (Algorithm 1), and the same from optimized/, which runs
+///    your system on the per-sample kernel with the samples in parallel (the same numbers bit
+///    for bit). The batched SIMD fast path needs a model written for the kernel
+///    (optimized/include/mppi_jump/optimized/mpc.hpp says how).
+///  - Every function must be a pure function of its arguments (no state changed between
+///    calls): optimized/ calls them from several threads at once.
 #include <string>
 
 #include "mppi_jump/types.hpp"

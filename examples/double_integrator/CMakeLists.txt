@@ -1,0 +1,11 @@
+# A project of its own that uses an installed mppi-jump:
+#   cmake -S examples/double_integrator -B build-example -DCMAKE_PREFIX_PATH=<prefix>
+#   cmake --build build-example && ./build-example/double_integrator
+cmake_minimum_required(VERSION 3.20)
+project(double_integrator_with_jumps LANGUAGES CXX)
+
+find_package(mppi_jump 0.2 CONFIG REQUIRED)
+
+add_executable(double_integrator main.cpp)
+# optimized brings reference with it (the same API; one target each if you want only one).
+target_link_libraries(double_integrator PRIVATE mppi_jump::optimized)

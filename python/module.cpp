@@ -1,0 +1,381 @@
+// mppi_jump._core: the Python module's compiled half (python/mppi_jump/__init__.py is the
+// other). It reads settings exactly as the program does (app::config_from_json, then
+// app::make_mpc_settings), calls the same library functions, and returns numpy arrays, so its
+// numbers are the program's bit for bit (tests/python). Arrays are time-major: controls
+// (N, m), states (T+1, n), per-sample noise (M, N, p).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "config.hpp"
+#include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/linear.hpp"
+#include "mppi_jump/mpc.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
+#include "mppi_jump/quadrotor.hpp"
+#include "mppi_jump/validation.hpp"
+#include "provenance.hpp"
+#include "statistics.hpp"
+
+namespace py = pybind11;
+using nlohmann::json;
+
+namespace mppi_jump::python {
+namespace {
+
+// A System whose functions are Python methods (slow: every call crosses into Python and
+// holds the GIL, so samples cannot run in parallel; for prototyping). Every returned array is
+// checked against the dimensions the object declares, so a wrong shape is an error naming the
+// method, never a read past an array.
+class PythonSystem : public System {
+ public:
+  std::string name() const override { PYBIND11_OVERRIDE_PURE(std::string, System, name); }
+  Eigen::Index state_dim() const override { PYBIND11_OVERRIDE_PURE(Eigen::Index, System, state_dim); }
+  Eigen::Index control_dim() const override { PYBIND11_OVERRIDE_PURE(Eigen::Index, System, control_dim); }
+  Eigen::Index diffusion_dim() const override { PYBIND11_OVERRIDE_PURE(Eigen::Index, System, diffusion_dim); }
+  Eigen::Index jump_dim() const override { PYBIND11_OVERRIDE_PURE(Eigen::Index, System, jump_dim); }
+
+  Vector drift(const Vector& x) const override { return vector("drift", state_dim(), x); }
+  Matrix control_matrix(const Vector& x) const override {
+    return matrix("control_matrix", state_dim(), control_dim(), x);
+  }
+  Matrix diffusion_matrix(const Vector& x) const override {
+    return matrix("diffusion_matrix", state_dim(), diffusion_dim(), x);
+  }
+  Matrix jump_matrix(const Vector& x) const override { return matrix("jump_matrix", state_dim(), jump_dim(), x); }
+  double state_cost(const Vector& x) const override { PYBIND11_OVERRIDE_PURE(double, System, state_cost, x); }
+  double terminal_cost(const Vector& x) const override { PYBIND11_OVERRIDE_PURE(double, System, terminal_cost, x); }
+  bool noise_channels_constant() const override { PYBIND11_OVERRIDE(bool, System, noise_channels_constant); }
+  // Optional: the base class's (no limits, u_init = 0) unless the Python class defines them.
+  Vector control_lower() const override {
+    return defines("control_lower") ? vector("control_lower", control_dim()) : System::control_lower();
+  }
+  Vector control_upper() const override {
+    return defines("control_upper") ? vector("control_upper", control_dim()) : System::control_upper();
+  }
+  Vector control_init() const override {
+    return defines("control_init") ? vector("control_init", control_dim()) : System::control_init();
+  }
+  Vector default_initial_state() const override { return vector("default_initial_state", state_dim()); }
+  TaskOutcome evaluate_task(const Matrix& states, double dt) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = override_of("evaluate_task");
+    // The trajectory as the module returns it: (T+1, n).
+    const py::object r = f(Matrix(states.transpose()), dt);
+    try {
+      const auto [success, reason] = r.cast<std::tuple<bool, std::string>>();
+      return {success, reason};
+    } catch (const py::cast_error&) {
+      throw InvalidSetting("system", "evaluate_task(states, dt) must return (bool, str)");
+    }
+  }
+
+ private:
+  py::function override_of(const char* method) const {
+    py::function f = py::get_override(static_cast<const System*>(this), method);
+    if (!f) throw InvalidSetting("system", std::string("the Python system does not define ") + method + "()");
+    return f;
+  }
+  template <class... Args>
+  Matrix call(const char* method, Args&&... args) const {
+    py::gil_scoped_acquire gil;
+    const py::object r = override_of(method)(std::forward<Args>(args)...);
+    try {
+      return r.cast<Matrix>();
+    } catch (const py::cast_error&) {
+      throw InvalidSetting("system", std::string(method) + "() must return an array of numbers");
+    }
+  }
+  template <class... Args>
+  Vector vector(const char* method, Eigen::Index size, Args&&... args) const {
+    const Matrix r = call(method, std::forward<Args>(args)...);
+    if (r.size() != size || (r.rows() != 1 && r.cols() != 1))
+      throw InvalidSetting("system", std::string(method) + "() must return " + std::to_string(size) +
+                                         " numbers (got " + std::to_string(r.rows()) + "x" +
+                                         std::to_string(r.cols()) + ")");
+    return Eigen::Map<const Vector>(r.data(), size);
+  }
+  Matrix matrix(const char* method, Eigen::Index rows, Eigen::Index cols, const Vector& x) const {
+    Matrix r = call(method, x);
+    if (r.rows() != rows || r.cols() != cols)
+      throw InvalidSetting("system", std::string(method) + "(x) must return a " + std::to_string(rows) + "x" +
+                                         std::to_string(cols) + " array (got " + std::to_string(r.rows()) + "x" +
+                                         std::to_string(r.cols()) + ")");
+    return r;
+  }
+  bool defines(const char* method) const {
+    py::gil_scoped_acquire gil;
+    return static_cast<bool>(py::get_override(static_cast<const System*>(this), method));
+  }
+};
+
+// Settings: the JSON text of a dict (json.dumps on the Python side: floats round-trip).
+app::Config read_settings(const std::string& text, const System* user_system) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InvalidSetting("config", std::string("is not valid JSON: ") + e.what());
+  }
+  if (!user_system) return app::config_from_json(j);
+  // A user's system: no defaults of its own, so the cart pole's stand in for what the dict
+  // leaves out (say every setting for a system of another size).
+  if (j.is_object()) j.erase("system");
+  app::Config c = app::config_from_json(j, "cartpole");
+  c.system = user_system->name();
+  return c;
+}
+
+struct Resolved {
+  app::Config config;
+  std::unique_ptr<System> owned;
+  const System* system = nullptr;
+};
+
+Resolved resolve(const std::string& settings, const System* user_system) {
+  Resolved r;
+  r.config = read_settings(settings, user_system);
+  if (user_system) {
+    r.system = user_system;
+  } else {
+    r.owned = app::make_system(r.config.system);
+    r.system = r.owned.get();
+  }
+  return r;
+}
+
+bool use_reference(const std::string& implementation) {
+  if (implementation != "reference" && implementation != "optimized")
+    throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
+  return implementation == "reference";
+}
+
+py::array_t<double> time_major(const Matrix& m) { return py::cast(Matrix(m.transpose())); }
+
+// (M, N, k) from M matrices of k x N.
+template <class Get>
+py::array_t<double> per_sample(std::size_t samples, Eigen::Index steps, Eigen::Index k, Get get) {
+  py::array_t<double> a({static_cast<py::ssize_t>(samples), static_cast<py::ssize_t>(steps), static_cast<py::ssize_t>(k)});
+  auto v = a.mutable_unchecked<3>();
+  for (std::size_t m = 0; m < samples; ++m) {
+    const Matrix& x = get(m);
+    for (Eigen::Index i = 0; i < steps; ++i)
+      for (Eigen::Index j = 0; j < k; ++j) v(m, i, j) = x(j, i);
+  }
+  return a;
+}
+
+py::dict settings_dict(const app::Config& c) {
+  return py::module_::import("json").attr("loads")(app::to_json(c).dump());
+}
+
+// mppi-jump update: one iteration of Algorithm 1 (sampling, Eq. 36 or 49, limits).
+py::dict update(const std::string& settings, const System* user_system, std::optional<Matrix> controls,
+                std::uint64_t iteration, const std::string& implementation) {
+  const bool reference = use_reference(implementation);
+  Resolved r = resolve(settings, user_system);
+  const app::Config& c = r.config;
+  const System& system = *r.system;
+  const MpcSettings s = app::make_mpc_settings(c, system);
+  ControlSequence U = system.control_init().replicate(1, c.horizon);
+  if (controls) {
+    if (controls->rows() != c.horizon || controls->cols() != system.control_dim())
+      throw InvalidSetting("controls", "must be a horizon x m array (" + std::to_string(c.horizon) + "x" +
+                                           std::to_string(system.control_dim()) + "; got " +
+                                           std::to_string(controls->rows()) + "x" + std::to_string(controls->cols()) + ")");
+    U = controls->transpose();
+  }
+  const Vector x = app::start_state(s, system);
+  const reference::Sampler sampler = app::controller_sampler(s, system);
+  IterationResult result;
+  {
+    py::gil_scoped_release release;
+    result = (reference ? reference::optimize_control_sequence : optimized::optimize_control_sequence)(
+        system, sampler, s.law, s.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
+  }
+  const std::size_t M = result.samples.size();
+  const Eigen::Index N = c.horizon;
+  Vector state_cost(static_cast<Eigen::Index>(M)), importance_cost(static_cast<Eigen::Index>(M));
+  py::array_t<std::int8_t> jumps({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N)});
+  auto jv = jumps.mutable_unchecked<2>();
+  for (std::size_t m = 0; m < M; ++m) {
+    state_cost[static_cast<Eigen::Index>(m)] = result.samples[m].state_cost;
+    importance_cost[static_cast<Eigen::Index>(m)] = result.samples[m].importance_cost;
+    for (Eigen::Index i = 0; i < N; ++i) jv(m, i) = result.samples[m].jumps[static_cast<std::size_t>(i)];
+  }
+  const auto& d = result.weights.diagnostics;
+  py::dict diagnostics;
+  diagnostics["nonfinite_costs"] = d.nonfinite_costs;
+  diagnostics["infinite_costs"] = d.infinite_costs;
+  diagnostics["min_cost"] = d.min_cost;
+  diagnostics["effective_sample_size"] = d.effective_sample_size;
+  diagnostics["free_energy_estimate"] = reference::importance_sampled_free_energy(
+      importance_cost, c.lambda, c.exploration, c.horizon, system.diffusion_dim());
+  py::dict out;
+  out["settings"] = settings_dict(c);
+  out["iteration"] = iteration;
+  out["initial_state"] = py::cast(x);
+  out["controls_before"] = time_major(U);
+  out["controls_after"] = time_major(result.controls);
+  out["diagnostics"] = diagnostics;
+  out["weights"] = py::cast(result.weights.weights);
+  out["state_cost"] = py::cast(state_cost);
+  out["importance_cost"] = py::cast(importance_cost);
+  out["jumps"] = jumps;
+  const auto& samples = result.samples;
+  out["noise"] = per_sample(M, N, system.diffusion_dim(), [&](std::size_t m) -> const Matrix& { return samples[m].noise; });
+  out["marks"] = per_sample(M, N, system.jump_dim(), [&](std::size_t m) -> const Matrix& { return samples[m].marks; });
+  out["perturbation"] = per_sample(M, N, system.control_dim(),
+                                   [&](std::size_t m) -> const Matrix& { return samples[m].perturbation; });
+  return out;
+}
+
+// mppi-jump run: one closed-loop episode (Algorithm 1) of trial `trial`.
+py::dict run(const std::string& settings, const System* user_system, std::uint64_t trial,
+             const std::string& implementation) {
+  const bool reference = use_reference(implementation);
+  Resolved r = resolve(settings, user_system);
+  const System& system = *r.system;
+  const MpcSettings s = app::make_mpc_settings(r.config, system, trial);
+  EpisodeResult e;
+  {
+    py::gil_scoped_release release;
+    e = reference ? reference::run_episode(system, s) : optimized::run_episode(system, s);
+  }
+  long long jumps = 0;
+  for (char j : e.true_jumps) jumps += j;
+  py::dict out;
+  out["settings"] = settings_dict(r.config);
+  out["trial"] = trial;
+  out["system"] = system.name();
+  out["success"] = e.outcome.success;
+  out["outcome"] = e.outcome.reason;
+  out["aborted"] = e.aborted;
+  out["abort_reason"] = e.abort_reason;
+  out["running_cost"] = e.running_cost;
+  out["states"] = time_major(e.states);
+  out["controls"] = time_major(e.controls);
+  out["true_diffusion"] = time_major(e.true_diffusion);
+  out["true_jumps"] = py::cast(std::vector<int>(e.true_jumps.begin(), e.true_jumps.end()));
+  out["true_marks"] = time_major(e.true_marks);
+  out["true_jump_count"] = jumps;
+  out["nonfinite_samples"] = e.nonfinite_samples;
+  out["min_effective_sample_size"] = e.min_effective_sample_size;
+  out["median_effective_sample_size"] = app::median(e.effective_sample_sizes);
+  out["effective_sample_sizes"] = py::cast(e.effective_sample_sizes);
+  return out;
+}
+
+// mppi-jump sample: the noise an iteration's samples see (stream "sampling"), or the true
+// system's noise of trial `iteration` over the episode (stream "true").
+py::dict sample(const std::string& settings, const System* user_system, std::uint64_t iteration,
+                const std::string& stream) {
+  if (stream != "sampling" && stream != "true")
+    throw InvalidSetting("stream", "must be sampling or true (got '" + stream + "')");
+  Resolved r = resolve(settings, user_system);
+  const app::Config& c = r.config;
+  const System& system = *r.system;
+  const MpcSettings s = app::make_mpc_settings(c, system);
+  NoiseSource source = app::controller_sampler(s, system).noise;
+  int samples = c.samples, steps = c.horizon;
+  if (stream == "true") {
+    TrueNoiseSettings world = s.true_noise;
+    world.trial = iteration;
+    source = reference::true_noise_source(system, world, c.dt);
+    samples = 1;
+    steps = c.steps;
+  }
+  const Eigen::Index p = system.diffusion_dim(), q = system.jump_dim();
+  py::array_t<double> eps({samples, steps, static_cast<int>(p)}), marks({samples, steps, static_cast<int>(q)});
+  py::array_t<std::int8_t> jumps({samples, steps});
+  auto ev = eps.mutable_unchecked<3>();
+  auto mv = marks.mutable_unchecked<3>();
+  auto jv = jumps.mutable_unchecked<2>();
+  for (int m = 0; m < samples; ++m)
+    for (int i = 0; i < steps; ++i) {
+      const StepNoise n = reference::draw_step_noise(source, iteration, static_cast<std::uint64_t>(m),
+                                                     static_cast<std::uint64_t>(i));
+      for (Eigen::Index k = 0; k < p; ++k) ev(m, i, k) = n.diffusion[k];
+      jv(m, i) = n.jump;
+      for (Eigen::Index k = 0; k < q; ++k) mv(m, i, k) = n.mark[k];
+    }
+  py::dict out;
+  out["eps"] = eps;
+  out["jump"] = jumps;
+  out["mark"] = marks;
+  return out;
+}
+
+}  // namespace
+}  // namespace mppi_jump::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace mppi_jump;
+  using python::PythonSystem;
+  m.doc() = "mppi-jump's compiled core (use the package mppi_jump)";
+
+  // Errors: the program's messages, as Python exceptions (input → ValueError, numerical →
+  // ArithmeticError).
+  static py::exception<InvalidSetting> invalid(m, "InvalidSetting", PyExc_ValueError);
+  static py::exception<NumericalError> numerical(m, "NumericalError", PyExc_ArithmeticError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidSetting& e) {
+      invalid(e.what());
+    } catch (const NumericalError& e) {
+      numerical(e.what());
+    }
+  });
+
+  py::class_<System, PythonSystem, std::shared_ptr<System>>(m, "System", R"(A jump diffusion of Eq. (2) and (4).
+
+Subclass it in Python and define name, state_dim, control_dim, diffusion_dim, jump_dim,
+drift(x), control_matrix(x), diffusion_matrix(x), jump_matrix(x), state_cost(x),
+terminal_cost(x), default_initial_state() and evaluate_task(states, dt) -> (bool, str);
+optionally control_lower/upper/init and noise_channels_constant. Slow: every call enters Python.)")
+      .def(py::init<>())
+      .def("name", &System::name)
+      .def("state_dim", &System::state_dim)
+      .def("control_dim", &System::control_dim)
+      .def("diffusion_dim", &System::diffusion_dim)
+      .def("jump_dim", &System::jump_dim)
+      .def("drift", &System::drift)
+      .def("control_matrix", &System::control_matrix)
+      .def("diffusion_matrix", &System::diffusion_matrix)
+      .def("jump_matrix", &System::jump_matrix)
+      .def("state_cost", &System::state_cost)
+      .def("terminal_cost", &System::terminal_cost)
+      .def("noise_channels_constant", &System::noise_channels_constant)
+      .def("control_lower", &System::control_lower)
+      .def("control_upper", &System::control_upper)
+      .def("control_init", &System::control_init)
+      .def("default_initial_state", &System::default_initial_state);
+  py::class_<CartPole, System, std::shared_ptr<CartPole>>(m, "CartPole").def(py::init<>());
+  py::class_<Quadrotor, System, std::shared_ptr<Quadrotor>>(m, "Quadrotor").def(py::init<>());
+  py::class_<LinearSystem, System, std::shared_ptr<LinearSystem>>(m, "LinearSystem")
+      .def(py::init([](Matrix A, Matrix G, Matrix B, Matrix H, Matrix Q, Matrix Q_final, Vector x0) {
+             return std::make_shared<LinearSystem>(LinearSystemMatrices{A, G, B, H, Q, Q_final, x0});
+           }),
+           py::arg("A"), py::arg("G"), py::arg("B"), py::arg("H"), py::arg("Q"), py::arg("Q_final"), py::arg("x0"));
+
+  m.def("update", &python::update, py::arg("settings"), py::arg("system"), py::arg("controls"),
+        py::arg("iteration"), py::arg("implementation"));
+  m.def("run", &python::run, py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"));
+  m.def("sample", &python::sample, py::arg("settings"), py::arg("system"), py::arg("iteration"), py::arg("stream"));
+  m.def("default_settings", [](const std::string& system) {
+    return py::module_::import("json").attr("loads")(app::to_json(app::default_config(system)).dump());
+  });
+  m.def("wilson_interval", &app::wilson_interval);
+  m.def("mcnemar_p_value", &app::mcnemar_p_value);
+  m.def("median", &app::median);
+  m.def("provenance", [] { return py::module_::import("json").attr("loads")(app::provenance().dump()); });
+}

@@ -1,0 +1,148 @@
+"""mppi_jump: information-theoretic MPC on jump diffusion processes, from Python.
+
+The numbers are the program's (``mppi-jump``) bit for bit: settings are read by the same code
+(the keys of ``mppi-jump --config`` JSON, see ``default_settings``), and the same library
+functions run. Arrays are numpy, time-major: controls (N, m), states (T+1, n), per-sample
+noise (M, N, p).
+
+    import mppi_jump as mj
+    s = mj.default_settings("cartpole") | {"samples": 200, "steps": 100}
+    step = mj.update(s)                      # one iteration of Algorithm 1, with its trace
+    episode = mj.run(s)                      # a closed-loop episode
+    print(episode["success"], episode["running_cost"], episode["states"].shape)
+    print(mj.compare(s, trials=3)["mcnemar_exact_p"])
+
+Errors are raised as ``mppi_jump.InvalidSetting`` (a ValueError; the program's exit 2) and
+``mppi_jump.NumericalError`` (an ArithmeticError; the program's exit 1), with the program's
+messages.
+
+Your own system: subclass ``mppi_jump.System`` (call ``super().__init__()``) and define its
+methods (see ``help(mppi_jump.System)``); pass it as ``system=``. Its functions are Python
+callables, so it is slow (every call enters Python and holds the GIL): for prototyping. A
+linear system with constant matrices is ``mppi_jump.LinearSystem`` (C++, fast).
+"""
+import json as _json
+
+import numpy as _np
+
+from ._core import (  # noqa: F401  (re-exported)
+    CartPole,
+    InvalidSetting,
+    LinearSystem,
+    NumericalError,
+    Quadrotor,
+    System,
+    mcnemar_p_value,
+    median,
+    provenance,
+    wilson_interval,
+)
+from . import _core
+
+__version__ = _core.provenance()["version"]
+
+__all__ = [
+    "CartPole", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
+    "compare", "default_settings", "provenance", "run", "sample", "update",
+    "mcnemar_p_value", "wilson_interval",
+]
+
+
+def _settings_text(settings):
+    """The settings dict as JSON text (floats round-trip: Python writes the shortest repr)."""
+    if settings is None:
+        settings = {}
+    if not isinstance(settings, dict):
+        raise InvalidSetting("invalid config: must be a dict of settings (the keys of mppi-jump --config)")
+
+    def plain(value):
+        if isinstance(value, _np.ndarray):
+            return value.tolist()
+        if isinstance(value, _np.generic):
+            return value.item()
+        raise TypeError(f"{type(value).__name__} is not a setting value")
+
+    def finite(key, value):
+        if isinstance(value, (list, tuple, _np.ndarray)):
+            for v in value:
+                finite(key, v)
+        elif isinstance(value, float) and not _np.isfinite(value):
+            # JSON has no NaN or infinity, so the program cannot be given one in a file either.
+            raise InvalidSetting(f"invalid {key}: must be a finite number (got {value})")
+
+    for key, value in settings.items():
+        finite(key, value)
+    try:
+        return _json.dumps(settings, default=plain, allow_nan=False)
+    except (TypeError, ValueError) as error:
+        raise InvalidSetting(f"invalid config: {error}") from None
+
+
+def default_settings(system="cartpole"):
+    """The program's defaults for a shipped system ("cartpole" or "quadrotor"), as a dict."""
+    return _core.default_settings(system)
+
+
+def update(settings=None, *, controls=None, iteration=0, system=None, implementation="optimized"):
+    """One iteration of Algorithm 1 from the initial state (``mppi-jump update --trace``).
+
+    controls: the nominal sequence, shape (horizon, m); default u_init repeated.
+    Returns the trace: settings, initial_state, controls_before, controls_after (N, m),
+    diagnostics (nonfinite_costs, infinite_costs, min_cost, effective_sample_size,
+    free_energy_estimate), and per sample: weights, state_cost, importance_cost (M,),
+    jumps (M, N), noise (M, N, p), marks (M, N, q), perturbation (M, N, m).
+    """
+    if controls is not None:
+        controls = _np.asarray(controls, dtype=float)
+        if controls.ndim == 1:
+            controls = controls.reshape(-1, 1)
+    return _core.update(_settings_text(settings), system, controls, int(iteration), implementation)
+
+
+def run(settings=None, *, trial=0, system=None, implementation="optimized"):
+    """A closed-loop episode of Algorithm 1 (``mppi-jump run``); trial t has its own noise.
+
+    Returns success, outcome, aborted, running_cost, states (T+1, n), controls (T, m),
+    true_diffusion (T, p), true_jumps (T,), true_marks (T, q), the effective sample size of
+    every iteration, and the settings.
+    """
+    return _core.run(_settings_text(settings), system, int(trial), implementation)
+
+
+def sample(settings=None, *, iteration=0, stream="sampling", system=None):
+    """The noise of one iteration's samples (``mppi-jump sample``): eps (M, N, p), jump (M, N),
+    mark (M, N, q); stream="true": the true system's noise of trial ``iteration`` over the
+    episode (1, steps, ·)."""
+    return _core.sample(_settings_text(settings), system, int(iteration), stream)
+
+
+def compare(settings=None, *, trials=1, system=None, implementation="optimized"):
+    """New (jump-aware) against old (Gaussian-only) MPPI on the same disturbances, trial by
+    trial (``mppi-jump compare --json``): successes, 95 % Wilson intervals, mean running cost,
+    the exact McNemar p-value of the paired trials, and every episode."""
+    trials = int(trials)
+    if trials < 1:
+        raise InvalidSetting(f"invalid trials: must be >= 1 (got {trials})")
+    base = dict(settings or {})
+    episodes = {"new": [], "old": []}
+    for trial in range(trials):
+        for controller in ("new", "old"):
+            episodes[controller].append(
+                run(base | {"controller": controller}, trial=trial, system=system,
+                    implementation=implementation))
+    result = {"settings": episodes["new"][0]["settings"] | {"controller": "new"}, "trials": trials}
+    for controller in ("new", "old"):
+        successes = sum(e["success"] for e in episodes[controller])
+        cost = 0.0
+        for e in episodes[controller]:  # the program's order of summation
+            cost += e["running_cost"] / trials
+        result[controller] = {"successes": successes,
+                              "wilson95": list(wilson_interval(successes, trials)),
+                              "mean_running_cost": cost}
+    only_new = sum(n["success"] and not o["success"] for n, o in zip(episodes["new"], episodes["old"]))
+    only_old = sum(o["success"] and not n["success"] for n, o in zip(episodes["new"], episodes["old"]))
+    result["only_new_succeeded"] = only_new
+    result["only_old_succeeded"] = only_old
+    result["mcnemar_exact_p"] = mcnemar_p_value(only_new, only_old)
+    result["episodes"] = [e for pair in zip(episodes["new"], episodes["old"]) for e in pair]
+    return result

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The CMake package as a user meets it (issue 11): install the build into a prefix, move the
+# prefix (the package must be relocatable), then build examples/double_integrator against it
+# and run it; find_package's version rule (0.2 accepts 0.2.y, refuses 0.1 and 0.3); a consumer
+# of mppi_jump::reference alone; the installed program.
+# Usage: test_install.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+source=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+cmake --install "$build" --prefix "$work/first" >/dev/null
+mv "$work/first" "$work/prefix"   # nothing may point into the first location
+prefix=$work/prefix
+grep -rq "$work/first" "$prefix/lib/cmake" && fail "the installed CMake files name the install location"
+for f in include/mppi_jump/mpc.hpp include/mppi_jump/optimized/mpc.hpp lib/libmppi_jump_reference.a \
+         lib/libmppi_jump_optimized.a lib/cmake/mppi_jump/mppi_jumpConfig.cmake \
+         lib/cmake/mppi_jump/mppi_jumpConfigVersion.cmake bin/mppi-jump share/mppi_jump/figures.py; do
+  [ -e "$prefix/$f" ] || fail "$f is not installed"
+done
+"$prefix/bin/mppi-jump" --version | grep -q "^mppi-jump 0\.2\." || fail "installed program's --version"
+
+# The example, built against the moved prefix.
+cmake -S "$source/examples/double_integrator" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" \
+      -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; fail "example configure"; }
+cmake --build "$work/example" -j2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; fail "example build"; }
+"$work/example/double_integrator" >"$work/run.log" || { cat "$work/run.log"; fail "example run (exit $?)"; }
+cat "$work/run.log"
+[ "$(grep -c "bit for bit" "$work/run.log")" -eq 4 ] || fail "expected 4 episodes equal bit for bit"
+grep -q "DIFFERENT" "$work/run.log" && fail "reference and optimized differ"
+
+# Version rule and a reference-only consumer: configure-only projects.
+consumer() {  # consumer NAME VERSION TARGET
+  mkdir -p "$work/$1"
+  cat >"$work/$1/CMakeLists.txt" <<CMAKE
+cmake_minimum_required(VERSION 3.20)
+project($1 LANGUAGES CXX)
+find_package(mppi_jump $2 CONFIG REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE $3)
+CMAKE
+  cat >"$work/$1/main.cpp" <<'CPP'
+#include <mppi_jump/cartpole.hpp>
+#include <mppi_jump/mpc.hpp>
+int main() {
+  mppi_jump::CartPole system;
+  mppi_jump::MpcSettings s;
+  s.sampler.samples = 8; s.sampler.horizon = 5; s.steps = 3;
+  s.sampler.sigma_d = mppi_jump::Matrix::Identity(1, 1); s.sampler.sigma_j = s.sampler.sigma_d;
+  s.true_noise.sigma_d = s.sampler.sigma_d; s.true_noise.sigma_j = s.sampler.sigma_j;
+  const auto e = mppi_jump::reference::run_episode(system, s);
+  return e.controls.cols() == 3 ? 0 : 1;
+}
+CPP
+  cmake -S "$work/$1" -B "$work/$1/build" -DCMAKE_PREFIX_PATH="$prefix" >"$work/$1.log" 2>&1
+}
+consumer wants_0_1 0.1 mppi_jump::reference && fail "find_package(mppi_jump 0.1) accepted 0.2"
+consumer wants_0_3 0.3 mppi_jump::reference && fail "find_package(mppi_jump 0.3) accepted 0.2"
+consumer wants_0_2 0.2 mppi_jump::reference || { cat "$work/wants_0_2.log"; fail "find_package(mppi_jump 0.2)"; }
+cmake --build "$work/wants_0_2/build" >"$work/ref.log" 2>&1 || { cat "$work/ref.log"; fail "reference-only build"; }
+"$work/wants_0_2/build/consumer" || fail "reference-only consumer run"
+echo "package: installed, relocated, example and consumers built and run"

@@ -1,0 +1,8 @@
+# The Python module against the program (tests/python/test_module.py), with pytest.
+if(NOT TARGET mppi_jump_python)
+  return()
+endif()
+add_test(NAME python.module
+         COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_module.py)
+set_tests_properties(python.module PROPERTIES LABELS python TIMEOUT 600
+  ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR};MPPI_JUMP_BIN=$<TARGET_FILE:mppi-jump>")

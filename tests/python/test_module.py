@@ -1,0 +1,252 @@
+"""The Python module mppi_jump against the program, bit for bit (issue 11).
+
+Every comparison is exact (numpy.array_equal on float64, == on floats): the module and the
+program read the same settings with the same code and call the same functions, and JSON and
+the program's CSV (17 significant digits) carry doubles exactly. MPPI_JUMP_BIN names the
+program; PYTHONPATH holds the module (ctest sets both).
+"""
+import csv
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import mppi_jump as mj
+
+BIN = os.environ["MPPI_JUMP_BIN"]
+
+# Non-default settings, so that the settings layer is exercised too.
+CARTPOLE = {"system": "cartpole", "samples": 24, "horizon": 7, "steps": 12, "nu": 3.0,
+            "sigma_j": 2.5, "exploration": 1.7, "lambda": 0.9, "seed": 12345, "iterations": 2}
+QUADROTOR = {"system": "quadrotor", "samples": 10, "horizon": 5, "steps": 4, "nu": 2.0,
+             "sigma_j": [5.0, 4.0, 3.0, 2.0], "seed": 77}
+
+
+def program(tmp_path, settings, *args):
+    config = tmp_path / "config.json"
+    config.write_text(json.dumps(settings))
+    result = subprocess.run([BIN, args[0], "--config", str(config), *args[1:]],
+                            capture_output=True, text=True, timeout=120)
+    return result
+
+
+def trace_arrays(trace):
+    samples = trace["samples"]
+    return {
+        "weights": np.array([s["weight"] for s in samples]),
+        "state_cost": np.array([s["state_cost"] for s in samples]),
+        "importance_cost": np.array([s["importance_cost"] for s in samples]),
+        "jumps": np.array([s["jumps"] for s in samples]),
+        "noise": np.array([s["noise"] for s in samples]),
+        "marks": np.array([s["marks"] for s in samples]),
+        "perturbation": np.array([s["perturbation"] for s in samples]),
+    }
+
+
+def assert_exact(name, ours, theirs):
+    ours, theirs = np.asarray(ours), np.asarray(theirs)
+    assert ours.shape == theirs.shape, f"{name}: shape {ours.shape} vs the program's {theirs.shape}"
+    assert np.array_equal(ours, theirs), f"{name}: differs from the program's (max |diff| " \
+        f"{np.max(np.abs(ours.astype(float) - theirs.astype(float)))})"
+
+
+@pytest.mark.parametrize("implementation", ["reference", "optimized"])
+@pytest.mark.parametrize("law", ["is", "sg"])
+@pytest.mark.parametrize("controller", ["new", "old"])
+@pytest.mark.parametrize("base", [CARTPOLE, QUADROTOR], ids=["cartpole", "quadrotor"])
+def test_update_trace_is_the_programs(tmp_path, base, controller, law, implementation):
+    settings = base | {"controller": controller, "law": law, "alpha": 0.6, "alpha_decay": 0.7}
+    system = mj.CartPole() if base["system"] == "cartpole" else mj.Quadrotor()
+    controls = np.linspace(-0.5, 0.5, base["horizon"] * system.control_dim()).reshape(
+        base["horizon"], system.control_dim())
+    controls_csv = tmp_path / "controls.csv"
+    with open(controls_csv, "w") as f:
+        f.write(",".join(f"u{i}" for i in range(controls.shape[1])) + "\n")
+        for row in controls:
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    r = program(tmp_path, settings, "update", "--iteration", "3", "--controls", str(controls_csv),
+                "--trace", str(tmp_path / "t.json"), "--implementation", implementation)
+    assert r.returncode == 0, r.stderr
+    trace = json.loads((tmp_path / "t.json").read_text())
+    ours = mj.update(settings, controls=controls, iteration=3, implementation=implementation)
+    for key, value in trace_arrays(trace).items():
+        assert_exact(key, ours[key], value)
+    for key in ("controls_before", "controls_after", "initial_state"):
+        assert_exact(key, ours[key], trace[key])
+    for key, value in trace["diagnostics"].items():
+        assert ours["diagnostics"][key] == value, key
+    assert ours["settings"] == trace["settings"]
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    return rows
+
+
+@pytest.mark.parametrize("implementation", ["reference", "optimized"])
+@pytest.mark.parametrize("base", [CARTPOLE, QUADROTOR], ids=["cartpole", "quadrotor"])
+def test_run_is_the_programs(tmp_path, base, implementation):
+    settings = base | {"controller": "new"}
+    r = program(tmp_path, settings, "run", "--json", "--trajectory", str(tmp_path / "traj.csv"),
+                "--implementation", implementation)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    ours = mj.run(settings, implementation=implementation)
+    assert ours["running_cost"] == summary["running_cost"]
+    assert ours["success"] == summary["success"] and ours["outcome"] == summary["outcome"]
+    assert ours["min_effective_sample_size"] == summary["min_effective_sample_size"]
+    assert ours["median_effective_sample_size"] == summary["median_effective_sample_size"]
+    assert ours["true_jump_count"] == summary["true_jumps"]
+    assert_exact("final_state", ours["states"][-1], summary["final_state"])
+    rows = read_csv(tmp_path / "traj.csv")
+    system = mj.CartPole() if base["system"] == "cartpole" else mj.Quadrotor()
+    n = system.state_dim()
+    states = np.array([[float(v) for v in list(row.values())[1:1 + n]] for row in rows])
+    assert_exact("states", ours["states"], states)
+
+
+def test_run_of_a_later_trial_is_the_programs_compare_trial(tmp_path):
+    settings = CARTPOLE | {"controller": "old"}
+    r = program(tmp_path, settings, "compare", "--trials", "2", "--json")
+    assert r.returncode == 0, r.stderr
+    theirs = json.loads(r.stdout)
+    ours = mj.compare(settings, trials=2)
+    for key in ("trials", "only_new_succeeded", "only_old_succeeded", "mcnemar_exact_p", "new", "old"):
+        assert ours[key] == theirs[key], key
+    assert ours["settings"] == theirs["settings"]
+    for a, b in zip(ours["episodes"], theirs["episodes"]):
+        assert (a["trial"], a["settings"]["controller"]) == (b["trial"], b["controller"])
+        assert a["running_cost"] == b["running_cost"]
+
+
+@pytest.mark.parametrize("stream", ["sampling", "true"])
+def test_sample_is_the_programs(tmp_path, stream):
+    settings = CARTPOLE | {"controller": "new"}
+    r = program(tmp_path, settings, "sample", "--iteration", "5", "--stream", stream,
+                "--output", str(tmp_path / "s.csv"))
+    assert r.returncode == 0, r.stderr
+    rows = read_csv(tmp_path / "s.csv")
+    ours = mj.sample(settings, iteration=5, stream=stream)
+    M, N = ours["jump"].shape
+    assert len(rows) == M * N
+    eps = np.array([float(row["eps0"]) for row in rows]).reshape(M, N, 1)
+    jump = np.array([int(row["jump"]) for row in rows]).reshape(M, N)
+    mark = np.array([float(row["mark0"]) for row in rows]).reshape(M, N, 1)
+    assert_exact("eps", ours["eps"], eps)
+    assert_exact("jump", ours["jump"], jump)
+    assert_exact("mark", ours["mark"], mark)
+    assert ours["jump"].any(), "ν·Δt = 0.06 over the draws: some step must jump"
+
+
+@pytest.mark.parametrize("bad, field", [
+    ({"samples": 0}, "samples"),
+    ({"nu": 60.0}, "nu"),
+    ({"sigma_d": [1.0, 2.0]}, "sigma_d"),
+    ({"law": "xx"}, "law"),
+    ({"unknown_key": 1}, "unknown_key"),
+    ({"seed": -1}, "seed"),
+    ({"samples": "many"}, "samples"),
+    ({"samples": 2.5}, "samples"),
+    ({"horizon": 1e10}, "horizon"),
+])
+def test_errors_carry_the_programs_message(tmp_path, bad, field):
+    settings = CARTPOLE | bad
+    r = program(tmp_path, settings, "run")
+    assert r.returncode == 2
+    message = r.stderr.strip().splitlines()[0].removeprefix("mppi-jump: error: ")
+    with pytest.raises(mj.InvalidSetting) as error:
+        mj.run(settings)
+    assert str(error.value) == message
+    assert field in message
+    assert isinstance(error.value, ValueError)
+
+
+@pytest.mark.parametrize("key, value", [("dt", float("nan")), ("lambda", float("inf")),
+                                        ("sigma_j", [1.0, float("-inf")])])
+def test_non_finite_settings_are_refused_naming_the_field(key, value):
+    # JSON cannot carry them, so the program's file path cannot meet them; its flags refuse them.
+    with pytest.raises(mj.InvalidSetting, match=rf"^invalid {key}: must be a finite number"):
+        mj.run(CARTPOLE | {key: value})
+
+
+def test_implementation_and_stream_are_checked():
+    with pytest.raises(mj.InvalidSetting, match="implementation"):
+        mj.run(CARTPOLE, implementation="fast")
+    with pytest.raises(mj.InvalidSetting, match="stream"):
+        mj.sample(CARTPOLE, stream="world")
+    with pytest.raises(mj.InvalidSetting, match="controls"):
+        mj.update(CARTPOLE, controls=np.zeros((3, 1)))
+
+
+class PythonLinear(mj.System):
+    """dx = A x dt + G (u dt + dw + dP) with A = [[0, 1], [0, -0.5]]: the twin of
+    mj.LinearSystem below, written so that every operation is the one Eigen does."""
+
+    def __init__(self):
+        super().__init__()
+
+    def name(self): return "python linear"
+    def state_dim(self): return 2
+    def control_dim(self): return 1
+    def diffusion_dim(self): return 1
+    def jump_dim(self): return 1
+    def drift(self, x): return np.array([0.0 * x[0] + 1.0 * x[1], 0.0 * x[0] + -0.5 * x[1]])
+    def control_matrix(self, x): return np.array([[0.0], [1.0]])
+    def diffusion_matrix(self, x): return np.array([[0.0], [1.0]])
+    def jump_matrix(self, x): return np.array([[0.0], [1.0]])
+    def state_cost(self, x): return 0.5 * (x[0] * (4.0 * x[0] + 0.0 * x[1]) + x[1] * (0.0 * x[0] + 1.0 * x[1]))
+    def terminal_cost(self, x): return 0.5 * (x[0] * (40.0 * x[0] + 0.0 * x[1]) + x[1] * (0.0 * x[0] + 10.0 * x[1]))
+    def noise_channels_constant(self): return True
+    def default_initial_state(self): return np.array([1.0, 0.0])
+    def evaluate_task(self, states, dt): return (abs(states[-1, 0]) < 0.5, f"final x {states[-1, 0]:.3f}")
+
+
+LINEAR = {"samples": 16, "horizon": 6, "steps": 8, "dt": 0.05, "sigma_d": 0.5, "nu": 1.0,
+          "sigma_j": 1.0, "lambda": 1.0, "seed": 3}
+
+
+def linear_twin():
+    return mj.LinearSystem(A=np.array([[0.0, 1.0], [0.0, -0.5]]), G=np.array([[0.0], [1.0]]),
+                           B=np.array([[0.0], [1.0]]), H=np.array([[0.0], [1.0]]),
+                           Q=np.diag([4.0, 1.0]), Q_final=np.diag([40.0, 10.0]), x0=np.array([1.0, 0.0]))
+
+
+def test_a_python_system_runs_both_laws_and_both_implementations():
+    python_system = PythonLinear()
+    for law in ("is", "sg"):
+        for implementation in ("reference", "optimized"):
+            e = mj.run(LINEAR | {"law": law}, system=python_system, implementation=implementation)
+            assert e["states"].shape == (9, 2) and np.isfinite(e["states"]).all()
+            assert e["outcome"].startswith("final x ")
+        ref = mj.run(LINEAR | {"law": law}, system=python_system, implementation="reference")
+        opt = mj.run(LINEAR | {"law": law}, system=python_system, implementation="optimized")
+        assert_exact("reference vs optimized states", opt["states"], ref["states"])
+        # Its C++ twin: the same numbers bit for bit (the same operations in the same order; the
+        # pseudo-inverse of the unit column B = G is exact).
+        twin = mj.run(LINEAR | {"law": law}, system=linear_twin(), implementation="reference")
+        assert_exact("Python system vs its C++ twin", ref["states"], twin["states"])
+        assert ref["running_cost"] == twin["running_cost"] and ref["success"] == twin["success"]
+
+
+def test_a_python_system_with_a_wrong_shape_is_an_error_naming_the_method():
+    class Wrong(PythonLinear):
+        def drift(self, x): return np.array([1.0, 2.0, 3.0])
+
+    with pytest.raises(mj.InvalidSetting, match=r"drift\(\) must return 2 numbers"):
+        mj.run(LINEAR, system=Wrong(), implementation="optimized")
+
+    class Raises(PythonLinear):
+        def state_cost(self, x): raise RuntimeError("cost exploded")
+
+    with pytest.raises(RuntimeError, match="cost exploded"):
+        mj.update(LINEAR, system=Raises(), implementation="optimized")
+
+
+def test_provenance_names_this_build():
+    p = mj.provenance()
+    r = subprocess.run([BIN, "--version"], capture_output=True, text=True)
+    assert r.stdout.startswith(f"mppi-jump {p['version']} (commit {p['commit']})")
+    assert mj.__version__ == p["version"]
