@@ -7,6 +7,7 @@ set(MPPI_JUMP_CROSSCHECKS
   simulate        # cross-check 3: `simulate` with noise off and on
   golden_trace    # cross-check 4: `update --trace` byte for byte, every implementation and ISA
   run_trajectory  # cross-check 5: `run --trajectory`: the true noise, states and running cost
+  bench           # cross-check 6: `bench`: every derived number recomputed from its saved JSON
 )
 foreach(name ${MPPI_JUMP_CROSSCHECKS})
   add_test(NAME crosscheck.${name}
