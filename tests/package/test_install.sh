@@ -61,4 +61,27 @@ consumer wants_0_3 0.3 mppi_jump::reference && fail "find_package(mppi_jump 0.3)
 consumer wants_0_2 0.2 mppi_jump::reference || { cat "$work/wants_0_2.log"; fail "find_package(mppi_jump 0.2)"; }
 cmake --build "$work/wants_0_2/build" >"$work/ref.log" 2>&1 || { cat "$work/ref.log"; fail "reference-only build"; }
 "$work/wants_0_2/build/consumer" || fail "reference-only consumer run"
+# The installed Python module: import it from the moved prefix and reproduce the installed
+# program's `update --trace` bit for bit.
+python=${MPPI_JUMP_PYTHON:-/usr/bin/python3}
+if [ -d "$prefix/lib/python3/dist-packages/mppi_jump" ]; then
+  "$prefix/bin/mppi-jump" update --samples 12 --horizon 5 --nu 4 --seed 8 --exploration 1.5 \
+      --trace "$work/trace.json" >/dev/null || fail "installed program's update"
+  PYTHONPATH="$prefix/lib/python3/dist-packages" "$python" - "$work/trace.json" "$prefix" <<'PY' || fail "installed Python module"
+import json, sys
+import numpy as np
+import mppi_jump as mj
+assert mj.__file__.startswith(sys.argv[2]), mj.__file__   # the installed copy, not the build's
+trace = json.load(open(sys.argv[1]))
+ours = mj.update({"samples": 12, "horizon": 5, "nu": 4.0, "seed": 8, "exploration": 1.5})
+assert np.array_equal(ours["controls_after"], np.array(trace["controls_after"]))
+assert np.array_equal(ours["weights"], np.array([s["weight"] for s in trace["samples"]]))
+assert np.array_equal(ours["noise"], np.array([s["noise"] for s in trace["samples"]]))
+assert ours["diagnostics"] == trace["diagnostics"]
+print("installed Python module: update --trace reproduced bit for bit")
+PY
+else
+  echo "package: no Python module installed (pybind11 missing?)" >&2
+  [ -z "${MPPI_JUMP_REQUIRE_PYTHON:-}" ] || fail "the Python module was required"
+fi
 echo "package: installed, relocated, example and consumers built and run"
