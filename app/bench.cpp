@@ -68,7 +68,8 @@ double seconds_per_iteration(const std::function<void(std::uint64_t)>& iteration
 }  // namespace
 
 nlohmann::json run_benchmarks(const BenchOptions& options) {
-  if (options.repetitions < 1) throw InvalidSetting("repetitions", "must be >= 1 (got " + std::to_string(options.repetitions) + ")");
+  if (options.repetitions < 1 || options.repetitions > 1000)
+    throw InvalidSetting("repetitions", "must be in 1..1000 (got " + std::to_string(options.repetitions) + ")");
   if (!options.instruction_set.empty()) optimized::set_instruction_set(options.instruction_set);
   const int all_threads = omp_get_max_threads();
   const double min_seconds = options.quick ? 0.005 : 0.5;

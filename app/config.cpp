@@ -1,6 +1,7 @@
 #include "config.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "mppi_jump/cartpole.hpp"
@@ -67,7 +68,7 @@ Config default_config(const std::string& system) {
     c.sigma_j.diagonal = {5.0};  // Table II
     c.steps = 600;               // 6 s
   } else {
-    throw InvalidSetting("system", "must be cartpole or quadrotor (got '" + system + "')");
+    throw InvalidSetting("system", "must be cartpole or quadrotor (got " + quote_input(system) + ")");
   }
   return c;
 }
@@ -92,64 +93,173 @@ std::vector<double> parse_number_list(const std::string& field, const std::strin
   while (std::getline(ss, item, ',')) {
     const auto v = parse_finite_number(item);
     if (!v)
-      throw InvalidSetting(field, "must be a finite number or a comma-separated list of them (got '" + text + "')");
+      throw InvalidSetting(field, "must be a finite number or a comma-separated list of them (got " + quote_input(text) + ")");
     values.push_back(*v);
   }
   if (values.empty()) throw InvalidSetting(field, "must not be empty");
   return values;
 }
 
-namespace {
-
-template <class T>
-T get(const nlohmann::json& j, const std::string& key) {
-  try {
-    return j.get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw InvalidSetting(key, "has the wrong type in the config file (got " +
-                                  std::string(j.type_name()) + ")");
+std::string quote_input(const std::string& text) {
+  constexpr std::size_t kShown = 60;
+  std::string out = "'";
+  std::size_t i = 0;
+  const auto n = text.size();
+  auto hex = [&](unsigned char ch) {
+    char b[8];
+    std::snprintf(b, sizeof b, "\\x%02X", ch);
+    out += b;
+  };
+  while (i < n && i < kShown) {
+    const auto ch = static_cast<unsigned char>(text[i]);
+    if (ch < 0x20 || ch == 0x7F) {
+      hex(ch);
+      ++i;
+      continue;
+    }
+    if (ch < 0x80) {
+      out += static_cast<char>(ch);
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence is copied whole if it is well formed, else its first byte is escaped.
+    const std::size_t len = ch >= 0xF0 && ch <= 0xF4 ? 4 : ch >= 0xE0 ? 3 : ch >= 0xC2 && ch < 0xE0 ? 2 : 0;
+    bool ok = len > 0 && i + len <= n && ch < 0xF5;
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    if (ok) {
+      out.append(text, i, len);
+      i += len;
+    } else {
+      hex(ch);
+      ++i;
+    }
   }
+  out += "'";
+  if (i < n) out += "... (" + std::to_string(n) + " bytes)";
+  return out;
 }
+
+std::string shorten_echoes(const std::string& message) {
+  std::string out;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    const auto ch = static_cast<unsigned char>(message[i]);
+    if (ch == '\'') {
+      const std::size_t close = message.find('\'', i + 1);
+      if (close != std::string::npos) {
+        out += quote_input(message.substr(i + 1, close - i - 1));
+        i = close;
+        continue;
+      }
+    }
+    if (ch < 0x20 || ch == 0x7F) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02X", ch);
+      out += b;
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  return out;
+}
+
+namespace {
+std::string json_text(const nlohmann::json& v) {
+  return v.is_number() ? v.dump() : std::string(v.type_name());
+}
+}  // namespace
+
+double json_number(const nlohmann::json& v, const std::string& field) {
+  if (!v.is_number()) throw InvalidSetting(field, "must be a number (got " + std::string(v.type_name()) + ")");
+  return v.get<double>();
+}
+
+int json_int(const nlohmann::json& v, const std::string& field, const std::string& allowed) {
+  constexpr long long kMax = 2147483647;
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() <= static_cast<std::uint64_t>(kMax))
+    return static_cast<int>(v.get<std::uint64_t>());
+  if (v.is_number_integer() && !v.is_number_unsigned() && v.get<long long>() >= -kMax && v.get<long long>() <= kMax)
+    return static_cast<int>(v.get<long long>());
+  throw InvalidSetting(field, "must be an integer in " + allowed + " (got " + json_text(v) + ")");
+}
+
+std::uint64_t json_uint64(const nlohmann::json& v, const std::string& field) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>();
+  if (v.is_number_integer() && v.get<long long>() >= 0) return static_cast<std::uint64_t>(v.get<long long>());
+  throw InvalidSetting(field, "must be an integer in 0..18446744073709551615 (got " + json_text(v) + ")");
+}
+
+std::string json_string(const nlohmann::json& v, const std::string& field) {
+  if (!v.is_string()) throw InvalidSetting(field, "must be a string (got " + json_text(v) + ")");
+  return v.get<std::string>();
+}
+
+bool json_bool(const nlohmann::json& v, const std::string& field) {
+  if (!v.is_boolean()) throw InvalidSetting(field, "must be true or false (got " + json_text(v) + ")");
+  return v.get<bool>();
+}
+
+std::vector<double> json_number_list(const nlohmann::json& v, const std::string& field) {
+  if (!v.is_array()) throw InvalidSetting(field, "must be a list of numbers (got " + json_text(v) + ")");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_number())
+      throw InvalidSetting(field, "must be a list of numbers (entry " + std::to_string(i) + " is " +
+                                      std::string(v[i].type_name()) + ")");
+    out.push_back(v[i].get<double>());
+  }
+  return out;
+}
+
+namespace {
 
 CovarianceSpec covariance_from_json(const nlohmann::json& j, const std::string& key) {
   CovarianceSpec spec;
   if (j.is_number()) {
     spec.diagonal = {j.get<double>()};
   } else if (j.is_array() && !j.empty() && j[0].is_array()) {
-    spec.full = get<std::vector<std::vector<double>>>(j, key);
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (!j[i].is_array())
+        throw InvalidSetting(key, "must be a number, a list (diagonal) or a list of lists (matrix); row " +
+                                      std::to_string(i) + " is " + std::string(j[i].type_name()));
+      spec.full.push_back(json_number_list(j[i], key));
+    }
   } else if (j.is_array()) {
-    spec.diagonal = get<std::vector<double>>(j, key);
+    spec.diagonal = json_number_list(j, key);
   } else {
-    throw InvalidSetting(key, "must be a number, a list (diagonal) or a list of lists (matrix)");
+    throw InvalidSetting(key, "must be a number, a list (diagonal) or a list of lists (matrix) (got " +
+                                  std::string(j.type_name()) + ")");
   }
   return spec;
 }
 
 }  // namespace
 
-void apply_json(Config& c, const nlohmann::json& json) {
-  if (!json.is_object()) throw InvalidSetting("config", "must be a JSON object");
-  for (const auto& [key, v] : json.items()) {
-    if (key == "system") c.system = get<std::string>(v, key);
-    else if (key == "controller") c.controller = get<std::string>(v, key);
-    else if (key == "law") c.law = get<std::string>(v, key);
-    else if (key == "samples") c.samples = get<int>(v, key);
-    else if (key == "horizon") c.horizon = get<int>(v, key);
-    else if (key == "steps") c.steps = get<int>(v, key);
-    else if (key == "iterations") c.iterations = get<int>(v, key);
-    else if (key == "dt") c.dt = get<double>(v, key);
-    else if (key == "lambda") c.lambda = get<double>(v, key);
-    else if (key == "exploration") c.exploration = get<double>(v, key);
-    else if (key == "alpha") c.alpha = get<double>(v, key);
-    else if (key == "alpha_decay") c.alpha_decay = get<double>(v, key);
-    else if (key == "alpha_offset") c.alpha_offset = get<double>(v, key);
-    else if (key == "sigma_d") c.sigma_d = covariance_from_json(v, key);
-    else if (key == "sigma_j") c.sigma_j = covariance_from_json(v, key);
-    else if (key == "nu") c.nu = get<double>(v, key);
-    else if (key == "jump_scaling") c.jump_scaling = get<std::string>(v, key);
-    else if (key == "importance_noise") c.importance_noise = get<std::string>(v, key);
-    else if (key == "seed") c.seed = get<unsigned long long>(v, key);
-    else if (key == "initial_state") c.initial_state = get<std::vector<double>>(v, key);
+void apply_json(Config& c, const nlohmann::json& json, const std::string& where) {
+  if (!json.is_object())
+    throw InvalidSetting(where.empty() ? "config" : where,
+                         "must be a JSON object (got " + std::string(json.type_name()) + ")");
+  for (const auto& [name, v] : json.items()) {
+    const std::string key = where.empty() ? name : where + "." + name;
+    if (name == "system") c.system = json_string(v, key);
+    else if (name == "controller") c.controller = json_string(v, key);
+    else if (name == "law") c.law = json_string(v, key);
+    else if (name == "samples") c.samples = json_int(v, key);
+    else if (name == "horizon") c.horizon = json_int(v, key);
+    else if (name == "steps") c.steps = json_int(v, key);
+    else if (name == "iterations") c.iterations = json_int(v, key);
+    else if (name == "dt") c.dt = json_number(v, key);
+    else if (name == "lambda") c.lambda = json_number(v, key);
+    else if (name == "exploration") c.exploration = json_number(v, key);
+    else if (name == "alpha") c.alpha = json_number(v, key);
+    else if (name == "alpha_decay") c.alpha_decay = json_number(v, key);
+    else if (name == "alpha_offset") c.alpha_offset = json_number(v, key);
+    else if (name == "sigma_d") c.sigma_d = covariance_from_json(v, key);
+    else if (name == "sigma_j") c.sigma_j = covariance_from_json(v, key);
+    else if (name == "nu") c.nu = json_number(v, key);
+    else if (name == "jump_scaling") c.jump_scaling = json_string(v, key);
+    else if (name == "importance_noise") c.importance_noise = json_string(v, key);
+    else if (name == "seed") c.seed = json_uint64(v, key);
+    else if (name == "initial_state") c.initial_state = json_number_list(v, key);
     else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
   }
 }
@@ -157,31 +267,31 @@ void apply_json(Config& c, const nlohmann::json& json) {
 std::unique_ptr<System> make_system(const std::string& name) {
   if (name == "cartpole") return std::make_unique<CartPole>();
   if (name == "quadrotor") return std::make_unique<Quadrotor>();
-  throw InvalidSetting("system", "must be cartpole or quadrotor (got '" + name + "')");
+  throw InvalidSetting("system", "must be cartpole or quadrotor (got " + quote_input(name) + ")");
 }
 
 Controller parse_controller(const std::string& text) {
   if (text == "new") return Controller::jump_aware;
   if (text == "old") return Controller::gaussian_only;
-  throw InvalidSetting("controller", "must be new (jump-aware) or old (Gaussian-only) (got '" + text + "')");
+  throw InvalidSetting("controller", "must be new (jump-aware) or old (Gaussian-only) (got " + quote_input(text) + ")");
 }
 
 UpdateLaw parse_law(const std::string& text) {
   if (text == "is") return UpdateLaw::importance_sampling;
   if (text == "sg") return UpdateLaw::stochastic_gradient;
-  throw InvalidSetting("law", "must be is (Eq. 36) or sg (Eq. 49) (got '" + text + "')");
+  throw InvalidSetting("law", "must be is (Eq. 36) or sg (Eq. 49) (got " + quote_input(text) + ")");
 }
 
 JumpScaling parse_jump_scaling(const std::string& text) {
   if (text == "algorithm1") return JumpScaling::algorithm1;
   if (text == "sde") return JumpScaling::sde;
-  throw InvalidSetting("jump_scaling", "must be algorithm1 or sde (got '" + text + "')");
+  throw InvalidSetting("jump_scaling", "must be algorithm1 or sde (got " + quote_input(text) + ")");
 }
 
 ImportanceNoise parse_importance_noise(const std::string& text) {
   if (text == "combined") return ImportanceNoise::combined;
   if (text == "brownian") return ImportanceNoise::brownian;
-  throw InvalidSetting("importance_noise", "must be combined (Algorithm 1) or brownian (Section III) (got '" + text + "')");
+  throw InvalidSetting("importance_noise", "must be combined (Algorithm 1) or brownian (Section III) (got " + quote_input(text) + ")");
 }
 
 std::uint64_t splitmix64(std::uint64_t z) {
@@ -228,6 +338,13 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
     s.initial_state = Eigen::Map<const Vector>(c.initial_state.data(),
                                                static_cast<Eigen::Index>(c.initial_state.size()));
   reference::validate(system, s);
+  // The sampler's covariance c·Σ_D: each factor finite is not enough (1e300 · 1e300).
+  if (!(c.exploration * s.sampler.sigma_d).allFinite()) {
+    char text[160];
+    std::snprintf(text, sizeof text, "c·Σ_D must be finite (got c = %.3g with Σ_D entries up to %.3g)", c.exploration,
+                  s.sampler.sigma_d.cwiseAbs().maxCoeff());
+    throw InvalidSetting("exploration", text);
+  }
   return s;
 }
 

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -91,7 +92,7 @@ void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
 
 double parse_double(const std::string& field, const std::string& text) {
   const auto v = parse_number_list(field, text);
-  if (v.size() != 1) throw InvalidSetting(field, "must be one number (got '" + text + "')");
+  if (v.size() != 1) throw InvalidSetting(field, "must be one number (got " + quote_input(text) + ")");
   return v[0];
 }
 
@@ -104,7 +105,7 @@ int parse_int(const std::string& field, const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != text.size() || v < -2147483647 || v > 2147483647)
-    throw InvalidSetting(field, "must be an integer (got '" + text + "')");
+    throw InvalidSetting(field, "must be an integer in 1..2147483647 (got " + quote_input(text) + ")");
   return static_cast<int>(v);
 }
 
@@ -117,7 +118,21 @@ unsigned long long parse_seed(const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != text.size())
-    throw InvalidSetting("seed", "must be a non-negative integer below 2^64 (got '" + text + "')");
+    throw InvalidSetting("seed", "must be a non-negative integer below 2^64 (got " + quote_input(text) + ")");
+  return v;
+}
+
+// The key's iteration field (and k of the step size, a long long): 0..2^63 - 1.
+unsigned long long parse_iteration(const std::string& text) {
+  std::size_t used = 0;
+  unsigned long long v = 0;
+  try {
+    if (!text.empty() && text[0] >= '0' && text[0] <= '9') v = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v > 9223372036854775807ull)
+    throw InvalidSetting("iteration", "must be an integer in 0..9223372036854775807 (got " + quote_input(text) + ")");
   return v;
 }
 
@@ -130,7 +145,7 @@ json read_json_file(const std::string& path, const std::string& field = "config"
   try {
     return json::parse(in);
   } catch (const json::exception& e) {
-    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + e.what());
+    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + shorten_echoes(e.what()));
   } catch (const std::ios_base::failure& e) {
     throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
   }
@@ -139,11 +154,15 @@ json read_json_file(const std::string& path, const std::string& field = "config"
 // System defaults, then the JSON file, then the flags.
 Config resolve_config(const SettingFlags& f) {
   json file = json::object();
-  if (!f.config_file.empty()) file = read_json_file(f.config_file);
+  if (!f.config_file.empty()) {
+    require_size_at_most("config", f.config_file, kSettingsFileLimit, "a config file");
+    file = read_json_file(f.config_file);
+  }
   if (!file.is_object()) throw InvalidSetting("config", "must be a JSON object");
   std::string system = "cartpole";
   if (file.contains("system")) {
-    if (!file["system"].is_string()) throw InvalidSetting("system", "must be a string");
+    if (!file["system"].is_string())
+      throw InvalidSetting("system", "must be a string, cartpole or quadrotor (got " + std::string(file["system"].type_name()) + ")");
     system = file["system"].get<std::string>();
   }
   if (f.given("system")) system = f.values.at("system");
@@ -181,7 +200,17 @@ Config resolve_config(const SettingFlags& f) {
 
 void check_implementation() {
   if (implementation != "reference" && implementation != "optimized")
-    throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
+    throw InvalidSetting("implementation", "must be reference or optimized (got " + quote_input(implementation) + ")");
+}
+
+// MPPI_JUMP_MEMORY_LIMIT_GIB, default 16 GiB.
+double memory_limit_gib() {
+  const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB");
+  if (!env || !*env) return 16;
+  const auto v = parse_finite_number(env);
+  if (!v || *v <= 0)
+    throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB (got " + quote_input(env) + ")");
+  return *v;
 }
 
 // The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
@@ -193,23 +222,31 @@ void check_memory(const System& system, const Config& c, bool records, bool trac
                m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
                q = static_cast<double>(system.jump_dim());
   const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
-  double bytes = 8.0 * M * N * m + 8.0 * c.steps * (n + m + p + q);
-  if (records || implementation == "reference") bytes += M * per_sample_record;
-  if (trace_text) bytes += M * 25.0 * (p + q + m + 1) * N;
-  double limit_gib = 16;
-  if (const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB"); env && *env) {
-    const auto v = parse_finite_number(env);
-    if (!v || *v <= 0) throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB");
-    limit_gib = *v;
-  }
+  double iteration_bytes = 8.0 * M * N * m;
+  if (records || implementation == "reference") iteration_bytes += M * per_sample_record;
+  if (trace_text) iteration_bytes += M * 25.0 * (p + q + m + 1) * N;
+  // The episode: states, controls and noise per step, and one effective sample size per iteration.
+  const double episode_bytes = 8.0 * c.steps * (n + m + p + q) + 8.0 * c.steps * static_cast<double>(c.iterations);
+  const double bytes = iteration_bytes + episode_bytes;
+  const double limit_gib = memory_limit_gib();
   const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
   if (gib > limit_gib) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
-                  "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
-                  c.samples, c.horizon, gib, limit_gib);
-    throw InvalidSetting("samples", text);
+    // Named after the larger part: the iteration's (samples x horizon) or the episode's.
+    char text[240];
+    std::string field = "samples";
+    if (episode_bytes > iteration_bytes) {
+      field = c.iterations > n + m + p + q ? "iterations" : "steps";
+      std::snprintf(text, sizeof text,
+                    "steps x iterations (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                    c.steps, c.iterations, gib, limit_gib);
+    } else {
+      std::snprintf(text, sizeof text,
+                    "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                    c.samples, c.horizon, gib, limit_gib);
+    }
+    throw InvalidSetting(field, text);
   }
 }
 
@@ -288,9 +325,11 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   CheckpointCallback save;
   if (!checkpoint_path.empty()) {
     const json settings_json = to_json(c);
-    if (std::ifstream(checkpoint_path)) {
+    // Present (even if unreadable: it is refused, not overwritten) or absent (a fresh start).
+    std::error_code ec;
+    if (std::filesystem::exists(checkpoint_path, ec)) {
       resume = checkpoint_from_json(read_json_file(checkpoint_path, "checkpoint"), settings_json, *system, c.steps,
-                                    c.horizon);
+                                    c.horizon, c.iterations, checkpoint_path);
       if (show_progress(progress))
         std::fprintf(stderr, "run %s: resuming from step %d of %s\n", c.controller.c_str(),
                      resume->next_step, checkpoint_path.c_str());
@@ -319,9 +358,48 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   return e.aborted ? 1 : 0;
 }
 
+// The doubles of an episode summary that may be non-finite (an aborted episode), written to the
+// results file as "inf", "-inf" or "nan" so that a resumed comparison reads them back.
+constexpr const char* kSummaryNumbers[] = {"running_cost", "min_effective_sample_size", "median_effective_sample_size"};
+
+json results_to_json(json record) {
+  for (auto& t : record["trials"])
+    for (const char* key : kSummaryNumbers)
+      if (t.contains(key) && t[key].is_number_float()) t[key] = finite_or_text(t[key].get<double>());
+  return record;
+}
+
+// The finished trials of a results file, each checked for what compare reads from it.
+json results_trials_from_json(const json& file, const std::string& path) {
+  if (!file.contains("trials") || !file["trials"].is_array())
+    throw InvalidSetting("results", "'" + path + "' is corrupted: 'trials' must be a list; delete it to start over");
+  json trials = file["trials"];
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    json& t = trials[i];
+    auto bad = [&](const std::string& what) {
+      return InvalidSetting("results", "'" + path + "' is corrupted: trials[" + std::to_string(i) + "] " + what +
+                                           "; delete it to start over");
+    };
+    if (!t.is_object()) throw bad("must be an object");
+    if (!t.contains("trial") || !t["trial"].is_number_integer()) throw bad("needs 'trial', an integer");
+    if (!t.contains("controller") || (t["controller"] != "new" && t["controller"] != "old"))
+      throw bad("needs 'controller', new or old");
+    if (!t.contains("success") || !t["success"].is_boolean()) throw bad("needs 'success', true or false");
+    if (!t.contains("outcome") || !t["outcome"].is_string()) throw bad("needs 'outcome', a string");
+    for (const char* key : kSummaryNumbers) {
+      if (!t.contains(key)) throw bad(std::string("needs '") + key + "', a number");
+      const auto v = number_or_text(t[key]);
+      if (!v) throw bad(std::string("needs '") + key + "', a number");
+      if (t[key].is_string()) t[key] = *v;  // "inf", "-inf", "nan"
+    }
+  }
+  return trials;
+}
+
 int command_compare(const SettingFlags& f, int trials, const std::string& results_path,
                     bool as_json, bool progress) {
-  if (trials < 1) throw InvalidSetting("trials", "must be >= 1 (got " + std::to_string(trials) + ")");
+  if (trials < 1 || trials > 1000000)
+    throw InvalidSetting("trials", "must be in 1..1000000 (got " + std::to_string(trials) + ")");
   Config base = resolve_config(f);
   const auto system = make_system(base.system);
   base.controller = "new";
@@ -330,13 +408,16 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   require_writable_output("results", results_path);
 
   // Resume: the results file holds the settings and every finished (trial, controller).
-  json record = {{"settings", to_json(base)}, {"trials", json::array()}};
-  if (!results_path.empty() && std::ifstream(results_path)) {
+  json record = {{"format", kCompareResultsFormat}, {"settings", to_json(base)}, {"trials", json::array()}};
+  std::error_code exists_error;
+  if (!results_path.empty() && std::filesystem::exists(results_path, exists_error)) {
     const json previous = read_json_file(results_path, "results");
+    require_format("results", results_path, previous, kCompareResultsFormat);
     if (!previous.contains("settings") || previous["settings"] != record["settings"])
-      throw InvalidSetting("results", "'" + results_path + "' was made with other settings; "
-                                      "use another file or the same settings to resume");
-    record["trials"] = previous.value("trials", json::array());
+      throw InvalidSetting("results", "'" + results_path + "' was made with other settings (" +
+                                          settings_difference(previous.value("settings", json()), record["settings"]) +
+                                          "); use another file or the same settings to resume");
+    record["trials"] = results_trials_from_json(previous, results_path);
   }
   auto finished = [&](int trial, const std::string& controller) -> const json* {
     for (const auto& t : record["trials"])
@@ -360,7 +441,7 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
       s["trial"] = trial;
       record["trials"].push_back(s);
       if (!results_path.empty())
-        write_file_atomically(results_path, [&](std::ostream& out) { out << record.dump(1) << '\n'; });
+        write_file_atomically(results_path, [&](std::ostream& out) { out << results_to_json(record).dump(1) << '\n'; });
     }
   }
 
@@ -413,8 +494,8 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
 
 int command_simulate(const SettingFlags& f, const std::string& controls_path, const std::string& noise,
                      const std::string& output) {
-  if (noise != "on" && noise != "off") throw InvalidSetting("noise", "must be on or off (got '" + noise + "')");
-  require_writable_output("output", output);
+  if (noise != "on" && noise != "off") throw InvalidSetting("noise", "must be on or off (got " + quote_input(noise) + ")");
+  require_output_named("output", output);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   std::vector<std::string> header;
@@ -423,7 +504,8 @@ int command_simulate(const SettingFlags& f, const std::string& controls_path, co
     throw InvalidSetting("controls file", "must have " + std::to_string(system->control_dim()) +
                                               " columns for " + system->name() + " (got " +
                                               std::to_string(rows.cols()) + ")");
-  if (rows.rows() == 0) throw InvalidSetting("controls file", "has no rows");
+  if (rows.rows() == 0)
+    throw InvalidSetting("controls file", "'" + controls_path + "' has a header but no rows (one row per step, at least one)");
   Config with_noise = c;
   if (c.horizon < 1) with_noise.horizon = 1;
   const MpcSettings settings = make_mpc_settings(with_noise, *system);
@@ -457,11 +539,12 @@ int command_simulate(const SettingFlags& f, const std::string& controls_path, co
   return x.allFinite() ? 0 : 1;
 }
 
-int command_sample(const SettingFlags& f, unsigned long long iteration, const std::string& stream,
+int command_sample(const SettingFlags& f, const std::string& iteration_text, const std::string& stream,
                    const std::string& output) {
   if (stream != "sampling" && stream != "true")
-    throw InvalidSetting("stream", "must be sampling or true (got '" + stream + "')");
-  require_writable_output("output", output);
+    throw InvalidSetting("stream", "must be sampling or true (got " + quote_input(stream) + ")");
+  const unsigned long long iteration = parse_iteration(iteration_text);
+  require_output_named("output", output);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
@@ -477,6 +560,19 @@ int command_sample(const SettingFlags& f, unsigned long long iteration, const st
     s.samples = 1;
     s.horizon = c.steps;
     s.sample_jumps = true;
+  }
+  // The CSV (about 25 bytes a number) is bounded like memory: refused before it fills a disk.
+  const double rows = static_cast<double>(s.samples) * s.horizon;
+  const double gib = rows * 25.0 * static_cast<double>(3 + system->diffusion_dim() + system->jump_dim()) /
+                     (1024.0 * 1024.0 * 1024.0);
+  const double limit_gib = memory_limit_gib();
+  if (gib > limit_gib) {
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "%s (%d x %d rows) would write %.1f GiB of CSV, above the limit of %.1f GiB "
+                  "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                  stream == "true" ? "steps" : "samples x horizon", s.samples, s.horizon, gib, limit_gib);
+    throw InvalidSetting(stream == "true" ? "steps" : "samples", text);
   }
   write_file_atomically(output, [&](std::ostream& out) {
     out << "sample,step";
@@ -511,7 +607,8 @@ json matrix_json(const Matrix& m) {
 }
 
 int command_update(const SettingFlags& f, const std::string& controls_path,
-                   unsigned long long iteration, const std::string& trace, const std::string& output) {
+                   const std::string& iteration_text, const std::string& trace, const std::string& output) {
+  const unsigned long long iteration = parse_iteration(iteration_text);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   MpcSettings settings = make_mpc_settings(c, *system);
@@ -584,6 +681,28 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   return 0;
 }
 
+// Every message is one line: control characters (also from input echoed in it) are escaped, and
+// a message that would still be long is cut (the field and what is allowed come first).
+void print_error(const char* kind, const std::string& message) {
+  std::string text;
+  for (const char ch : message) {
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02X", static_cast<unsigned char>(ch));
+      text += b;
+    } else {
+      text += ch;
+    }
+  }
+  constexpr std::size_t kLongest = 1000;
+  if (text.size() > kLongest) {
+    std::size_t cut = kLongest;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
+    text = text.substr(0, cut) + "... (message cut)";
+  }
+  std::fprintf(stderr, "mppi-jump: %s: %s\n", kind, text.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -597,7 +716,7 @@ int main(int argc, char** argv) {
   int checkpoint_every = 25;
   bool as_json = false, progress = false;
   int trials = 1;
-  unsigned long long iteration = 0;
+  std::string iteration = "0";
 
   auto* run = app.add_subcommand("run", "one closed-loop episode of Algorithm 1");
   add_controller_flags(run, run_flags);
@@ -663,8 +782,15 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "mppi-jump: error: %s\n(see mppi-jump --help)\n", e.what());
+    print_error("error", std::string(e.what()) + " (see mppi-jump --help)");
     return 2;
+  } catch (const InvalidSetting& e) {
+    // From a callback during parsing, e.g. --version with a bad MPPI_JUMP_ISA.
+    print_error("error", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    print_error("internal error", e.what());
+    return 1;
   }
 
   try {
@@ -684,21 +810,21 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const InvalidSetting& e) {
-    std::fprintf(stderr, "mppi-jump: error: %s\n", e.what());
+    print_error("error", e.what());
     return 2;
   } catch (const NumericalError& e) {
-    std::fprintf(stderr, "mppi-jump: numerical failure: %s\n", e.what());
+    print_error("numerical failure", e.what());
     return 1;
   } catch (const std::bad_alloc&) {
-    // The memory check below refuses what it can foresee; this is what it could not.
-    std::fprintf(stderr, "mppi-jump: error: out of memory (reduce --samples, --horizon or --steps)\n");
+    // The memory check refuses what it can foresee; this is what it could not.
+    print_error("error", "out of memory (reduce --samples, --horizon, --steps or --iterations)");
     return 2;
   } catch (const std::exception& e) {
     // The last line of defence: nothing escapes main as an abort.
-    std::fprintf(stderr, "mppi-jump: internal error: %s\n", e.what());
+    print_error("internal error", e.what());
     return 1;
   } catch (...) {
-    std::fprintf(stderr, "mppi-jump: internal error (unknown exception)\n");
+    print_error("internal error", "unknown exception");
     return 1;
   }
   return 2;

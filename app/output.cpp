@@ -1,7 +1,9 @@
 #include "output.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -47,13 +49,22 @@ void require_writable_output(const std::string& field, const std::string& path) 
   const std::filesystem::path target(path);
   const std::filesystem::path folder = target.has_parent_path() ? target.parent_path() : ".";
   if (!std::filesystem::is_directory(folder, ec))
-    throw InvalidSetting(field, "cannot write '" + path + "': the folder '" + folder.string() + "' does not exist");
+    throw InvalidSetting(field, "cannot write '" + path + "': '" + folder.string() +
+                                    (std::filesystem::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
   const std::string probe = path + ".probe." + std::to_string(::getpid());
+  errno = 0;
   {
     std::ofstream out(probe);
-    if (!out) throw InvalidSetting(field, "cannot write '" + path + "' (no permission in '" + folder.string() + "'?)");
+    if (!out)
+      throw InvalidSetting(field, "cannot write '" + path + "' in the folder '" + folder.string() +
+                                      "': " + (errno ? std::strerror(errno) : "no permission?"));
   }
   std::remove(probe.c_str());
+}
+
+void require_output_named(const std::string& field, const std::string& path) {
+  if (path.empty()) throw InvalidSetting(field, "must name a file to write (got an empty path)");
+  require_writable_output(field, path);
 }
 
 void require_readable_file(const std::string& field, const std::string& path) {
@@ -62,17 +73,35 @@ void require_readable_file(const std::string& field, const std::string& path) {
     throw InvalidSetting(field, "'" + path + "' is a directory, not a file");
 }
 
+void require_size_at_most(const std::string& field, const std::string& path, std::uintmax_t bytes, const char* what) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return;  // a pipe, or missing: reported when read
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size <= bytes) return;
+  char text[200];
+  std::snprintf(text, sizeof text, "is %.1f MiB; %s is at most %.0f MiB", size / 1048576.0, what, bytes / 1048576.0);
+  throw InvalidSetting(field, "'" + path + "' " + text);
+}
+
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header) {
   require_readable_file("controls file", path);
   std::ifstream in(path);
   if (!in) throw InvalidSetting("controls file", "cannot read '" + path + "'");
   std::string line;
-  if (!std::getline(in, line)) throw InvalidSetting("controls file", "'" + path + "' is empty");
+  if (!std::getline(in, line)) throw InvalidSetting("controls file", "'" + path + "' is empty (expected a header line such as u0)");
   std::vector<std::string> names;
   {
     std::stringstream ss(line);
     std::string item;
-    while (std::getline(ss, item, ',')) names.push_back(item);
+    bool numeric = true;
+    while (std::getline(ss, item, ',')) {
+      names.push_back(item);
+      numeric = numeric && parse_finite_number(item).has_value();
+    }
+    // A file without its header would silently lose its first row.
+    if (names.empty() || numeric)
+      throw InvalidSetting("controls file", "'" + path + "' line 1 must be a header of column names such as u0 (got " +
+                                                quote_input(line) + ")");
   }
   std::vector<std::vector<double>> rows;
   int line_number = 1;
@@ -86,7 +115,7 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
       const auto v = parse_finite_number(item);
       if (!v)
         throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +
-                                                  ": '" + item + "' is not a finite number");
+                                                  ": " + quote_input(item) + " is not a finite number");
       row.push_back(*v);
     }
     if (row.size() != names.size())
@@ -95,6 +124,7 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
                                                 std::to_string(names.size()));
     rows.push_back(std::move(row));
   }
+  if (in.bad()) throw InvalidSetting("controls file", "cannot read '" + path + "'");
   Matrix m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(names.size()));
   for (std::size_t i = 0; i < rows.size(); ++i)
     for (std::size_t j = 0; j < names.size(); ++j) m(i, j) = rows[i][j];
@@ -111,23 +141,78 @@ nlohmann::json columns_json(const Matrix& m, Eigen::Index count) {
   return out;
 }
 
-void columns_from_json(const nlohmann::json& j, Matrix& m, Eigen::Index count, const char* what) {
+std::string in_file(const std::string& path) { return path.empty() ? std::string() : "'" + path + "' "; }
+
+void columns_from_json(const nlohmann::json& j, Matrix& m, Eigen::Index count, const char* what,
+                       const std::string& path) {
   if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != count)
-    throw InvalidSetting("checkpoint", std::string("'") + what + "' has the wrong number of columns");
+    throw InvalidSetting("checkpoint", in_file(path) + "is corrupted: '" + what + "' must have " +
+                                           std::to_string(count) + " columns");
   for (Eigen::Index c = 0; c < count; ++c) {
-    const auto v = j[static_cast<std::size_t>(c)].get<std::vector<double>>();
+    const auto& column = j[static_cast<std::size_t>(c)];
+    std::vector<double> v;
+    if (column.is_array())
+      for (const auto& x : column)
+        if (x.is_number()) v.push_back(x.get<double>());
+    if (!column.is_array() || v.size() != column.size())
+      throw InvalidSetting("checkpoint", in_file(path) + "is corrupted: '" + what + "' must hold lists of numbers");
     if (static_cast<Eigen::Index>(v.size()) != m.rows())
-      throw InvalidSetting("checkpoint", std::string("'") + what + "' has the wrong number of rows");
+      throw InvalidSetting("checkpoint", in_file(path) + "is corrupted: '" + what + "' must have " +
+                                             std::to_string(m.rows()) + " rows");
     m.col(c) = Eigen::Map<const Vector>(v.data(), m.rows());
   }
 }
 
 }  // namespace
 
+nlohmann::json finite_or_text(double v) {
+  if (std::isfinite(v)) return v;
+  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+}
+
+std::optional<double> number_or_text(const nlohmann::json& v) {
+  if (v.is_number()) return v.get<double>();
+  if (v == "nan") return std::nan("");
+  if (v == "inf") return HUGE_VAL;
+  if (v == "-inf") return -HUGE_VAL;
+  return std::nullopt;
+}
+
+std::string settings_difference(const nlohmann::json& stored, const nlohmann::json& now) {
+  if (!stored.is_object()) return "the file holds no settings object";
+  std::string out;
+  int shown = 0;
+  auto add = [&](const std::string& key, const std::string& text) {
+    if (shown++ < 3) out += (out.empty() ? "" : "; ") + key + " " + text;
+  };
+  for (const auto& [key, v] : now.items()) {
+    if (!stored.contains(key)) add(key, "is missing in the file, " + now[key].dump() + " now");
+    else if (stored[key] != v) add(key, "is " + stored[key].dump() + " in the file, " + v.dump() + " now");
+  }
+  for (const auto& [key, v] : stored.items())
+    if (!now.contains(key)) add(key, "is " + v.dump() + " in the file, not set now");
+  if (shown > 3) out += "; and " + std::to_string(shown - 3) + " more";
+  return shorten_echoes(out);
+}
+
+void require_format(const std::string& field, const std::string& path, const nlohmann::json& j,
+                    const char* expected) {
+  const std::string want = std::string("\"") + expected + "\"";
+  if (!j.is_object() || !j.contains("format"))
+    throw InvalidSetting(field, "'" + path + "' has no \"format\" field (expected " + want +
+                                    "): not a file of this version of mppi-jump; delete it or use another file");
+  if (j["format"] != expected)
+    throw InvalidSetting(field, "'" + path + "' has format " + shorten_echoes(j["format"].dump()) + ", expected " +
+                                    want + " (another version of mppi-jump?); delete it or use another file");
+}
+
 nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::json& settings) {
   const EpisodeResult& e = c.so_far;
   const Eigen::Index t = c.next_step;
-  return {{"settings", settings},
+  nlohmann::json sizes = nlohmann::json::array();
+  for (double v : e.effective_sample_sizes) sizes.push_back(finite_or_text(v));
+  return {{"format", kCheckpointFormat},
+          {"settings", settings},
           {"next_step", c.next_step},
           {"controls", columns_json(c.controls, c.controls.cols())},
           {"states", columns_json(e.states, t + 1)},
@@ -135,46 +220,73 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
           {"true_diffusion", columns_json(e.true_diffusion, t)},
           {"true_marks", columns_json(e.true_marks, t)},
           {"true_jumps", std::vector<int>(e.true_jumps.begin(), e.true_jumps.begin() + t)},
-          {"running_cost", e.running_cost},
+          {"running_cost", finite_or_text(e.running_cost)},
           {"nonfinite_samples", e.nonfinite_samples},
-          {"min_effective_sample_size", e.min_effective_sample_size},
-          {"effective_sample_sizes", e.effective_sample_sizes}};
+          {"min_effective_sample_size", finite_or_text(e.min_effective_sample_size)},
+          {"effective_sample_sizes", sizes}};
 }
 
 EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::json& settings,
-                                       const System& system, int steps, int horizon) {
-  if (!j.is_object() || !j.contains("settings") || j["settings"] != settings)
-    throw InvalidSetting("checkpoint", "was written with other settings; use another file or the same settings");
-  try {
-    EpisodeCheckpoint c;
-    c.next_step = j.at("next_step").get<int>();
-    if (c.next_step < 0 || c.next_step > steps)
-      throw InvalidSetting("checkpoint", "next_step is outside 0.." + std::to_string(steps));
-    const Eigen::Index t = c.next_step;
-    c.controls.resize(system.control_dim(), horizon);
-    columns_from_json(j.at("controls"), c.controls, horizon, "controls");
-    EpisodeResult& e = c.so_far;
-    e.states = Matrix::Zero(system.state_dim(), steps + 1);
-    e.controls = Matrix::Zero(system.control_dim(), steps);
-    e.true_diffusion = Matrix::Zero(system.diffusion_dim(), steps);
-    e.true_marks = Matrix::Zero(system.jump_dim(), steps);
-    e.true_jumps.assign(steps, 0);
-    columns_from_json(j.at("states"), e.states, t + 1, "states");
-    columns_from_json(j.at("executed_controls"), e.controls, t, "executed_controls");
-    columns_from_json(j.at("true_diffusion"), e.true_diffusion, t, "true_diffusion");
-    columns_from_json(j.at("true_marks"), e.true_marks, t, "true_marks");
-    const auto jumps = j.at("true_jumps").get<std::vector<int>>();
-    if (static_cast<Eigen::Index>(jumps.size()) != t)
-      throw InvalidSetting("checkpoint", "'true_jumps' has the wrong length");
-    for (Eigen::Index i = 0; i < t; ++i) e.true_jumps[i] = static_cast<char>(jumps[i] != 0);
-    e.running_cost = j.at("running_cost").get<double>();
-    e.nonfinite_samples = j.at("nonfinite_samples").get<long long>();
-    e.min_effective_sample_size = j.at("min_effective_sample_size").get<double>();
-    e.effective_sample_sizes = j.at("effective_sample_sizes").get<std::vector<double>>();
-    return c;
-  } catch (const nlohmann::json::exception& error) {
-    throw InvalidSetting("checkpoint", std::string("is malformed: ") + error.what());
+                                       const System& system, int steps, int horizon, int iterations,
+                                       const std::string& path) {
+  require_format("checkpoint", path, j, kCheckpointFormat);
+  if (!j.contains("settings") || j["settings"] != settings)
+    throw InvalidSetting("checkpoint", "'" + path + "' was written with other settings (" +
+                                           settings_difference(j.value("settings", nlohmann::json()), settings) +
+                                           "); use another file or the same settings");
+  auto corrupted = [&](const std::string& what) {
+    return InvalidSetting("checkpoint", "'" + path + "' is corrupted: " + what + "; delete it to start over");
+  };
+  auto number = [&](const char* key) {
+    const auto v = j.contains(key) ? number_or_text(j[key]) : std::nullopt;
+    if (!v) throw corrupted(std::string("'") + key + "' must be a number");
+    return *v;
+  };
+  auto integer = [&](const char* key) -> long long {
+    if (!j.contains(key) || !j[key].is_number_integer()) throw corrupted(std::string("'") + key + "' must be an integer");
+    return j[key].get<long long>();
+  };
+  EpisodeCheckpoint c;
+  const long long next = integer("next_step");
+  if (next < 0 || next > steps) throw corrupted("'next_step' must be in 0.." + std::to_string(steps));
+  c.next_step = static_cast<int>(next);
+  const Eigen::Index t = c.next_step;
+  for (const char* key : {"controls", "states", "executed_controls", "true_diffusion", "true_marks", "true_jumps",
+                          "effective_sample_sizes"})
+    if (!j.contains(key)) throw corrupted(std::string("'") + key + "' is missing");
+  c.controls.resize(system.control_dim(), horizon);
+  columns_from_json(j["controls"], c.controls, horizon, "controls", path);
+  EpisodeResult& e = c.so_far;
+  e.states = Matrix::Zero(system.state_dim(), steps + 1);
+  e.controls = Matrix::Zero(system.control_dim(), steps);
+  e.true_diffusion = Matrix::Zero(system.diffusion_dim(), steps);
+  e.true_marks = Matrix::Zero(system.jump_dim(), steps);
+  e.true_jumps.assign(steps, 0);
+  columns_from_json(j["states"], e.states, t + 1, "states", path);
+  columns_from_json(j["executed_controls"], e.controls, t, "executed_controls", path);
+  columns_from_json(j["true_diffusion"], e.true_diffusion, t, "true_diffusion", path);
+  columns_from_json(j["true_marks"], e.true_marks, t, "true_marks", path);
+  const auto& jumps = j["true_jumps"];
+  if (!jumps.is_array() || static_cast<Eigen::Index>(jumps.size()) != t)
+    throw corrupted("'true_jumps' must have " + std::to_string(t) + " entries");
+  for (Eigen::Index i = 0; i < t; ++i) {
+    const auto& v = jumps[static_cast<std::size_t>(i)];
+    if (v != 0 && v != 1) throw corrupted("'true_jumps' must hold 0 or 1");
+    e.true_jumps[i] = static_cast<char>(v == 1);
   }
+  e.running_cost = number("running_cost");
+  e.nonfinite_samples = integer("nonfinite_samples");
+  e.min_effective_sample_size = number("min_effective_sample_size");
+  const auto& sizes = j["effective_sample_sizes"];
+  const std::size_t expected = static_cast<std::size_t>(t) * static_cast<std::size_t>(std::max(iterations, 0));
+  if (!sizes.is_array() || sizes.size() != expected)
+    throw corrupted("'effective_sample_sizes' must have next_step x iterations = " + std::to_string(expected) + " entries");
+  for (const auto& v : sizes) {
+    const auto x = number_or_text(v);
+    if (!x) throw corrupted("'effective_sample_sizes' must hold numbers");
+    e.effective_sample_sizes.push_back(*x);
+  }
+  return c;
 }
 
 namespace {

@@ -1,6 +1,8 @@
 #pragma once
 // Output files are written whole or not at all: to a temporary beside the target, then renamed.
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -19,18 +21,43 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 // not touched (it is written atomically at the end).
 void require_writable_output(const std::string& field, const std::string& path);
 
+// As require_writable_output, for an output that must be given (an empty path is refused).
+void require_output_named(const std::string& field, const std::string& path);
+
+// Settings files (--config, --experiment) are a few kB; one above this is refused before it is
+// read (a 50 MB or 10 GB file would be parsed for seconds, or exhaust the memory).
+inline constexpr std::uintmax_t kSettingsFileLimit = 16u << 20;  // 16 MiB
+// Refuses a regular file larger than `bytes`, naming `field`, the size and the limit.
+void require_size_at_most(const std::string& field, const std::string& path, std::uintmax_t bytes, const char* what);
+
 // Reads a CSV of numbers with a header line; every row must have the same number of columns.
 Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* header = nullptr);
 
 // Refuses a path that is a directory (reading one throws from inside libstdc++), naming `field`.
 void require_readable_file(const std::string& field, const std::string& path);
 
-// A checkpoint of `run --checkpoint`: the settings it belongs to and the episode so far
-// (only the filled columns; doubles round-trip exactly through JSON).
+// The "format" of the files the program reads back; a file without it, or with another, is
+// refused naming the file and the expected value.
+inline constexpr const char* kCheckpointFormat = "mppi-jump checkpoint 1";       // run --checkpoint
+inline constexpr const char* kCompareResultsFormat = "mppi-jump compare results 1";  // compare --results
+void require_format(const std::string& field, const std::string& path, const nlohmann::json& json,
+                    const char* expected);
+// "samples is 4 in the file, 5 now; ..." (at most three differences).
+std::string settings_difference(const nlohmann::json& stored, const nlohmann::json& now);
+
+// A double in a file the program reads back: a number, or "inf", "-inf", "nan" (JSON has no
+// non-finite numbers; nlohmann would write null and could not read it back).
+nlohmann::json finite_or_text(double value);
+std::optional<double> number_or_text(const nlohmann::json& value);
+
+// A checkpoint of `run --checkpoint`: its format, the settings it belongs to and the episode so
+// far (only the filled columns; doubles round-trip exactly through JSON).
 nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& checkpoint, const nlohmann::json& settings);
-// The checkpoint for `settings`; throws InvalidSetting naming "checkpoint" if it does not fit.
+// The checkpoint for `settings`; throws InvalidSetting naming "checkpoint" and the file `path`
+// if it is of another format, other settings, or does not fit.
 EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& json, const nlohmann::json& settings,
-                                       const System& system, int steps, int horizon);
+                                       const System& system, int steps, int horizon, int iterations,
+                                       const std::string& path);
 
 // t, states, controls, true noise per step (the trajectory of `run`).
 void write_episode_csv(std::ostream& out, const System& system, const EpisodeResult& episode,

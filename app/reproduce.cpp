@@ -15,6 +15,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "build_info.hpp"
 #include "experiments.hpp"
@@ -80,13 +81,36 @@ const json& field(const json& j, const std::string& key, const std::string& wher
   return j.at(key);
 }
 
+// Strict: no boolean read as a number, no 2.5 or 2^32 + 1 read as an int, no -1 as a seed.
 template <class T>
 T typed(const json& j, const std::string& name) {
-  try {
-    return j.get<T>();
-  } catch (const json::exception&) {
-    throw InvalidSetting(name, std::string("has the wrong type (got ") + j.type_name() + ")");
+  if constexpr (std::is_same_v<T, int>) return json_int(j, name);
+  else if constexpr (std::is_same_v<T, std::uint64_t>) return json_uint64(j, name);
+  else if constexpr (std::is_same_v<T, double>) return json_number(j, name);
+  else if constexpr (std::is_same_v<T, bool>) return json_bool(j, name);
+  else if constexpr (std::is_same_v<T, std::string>) return json_string(j, name);
+  else {
+    static_assert(std::is_same_v<T, json>);
+    return j;
   }
+}
+
+// An optional field: its default when absent, else checked as typed() does.
+template <class T>
+T optional_field(const json& j, const std::string& key, const std::string& where, T fallback) {
+  return j.is_object() && j.contains(key) ? typed<T>(j.at(key), where + "." + key) : fallback;
+}
+
+int optional_int(const json& j, const std::string& key, const std::string& where, int fallback,
+                 const std::string& allowed) {
+  return j.is_object() && j.contains(key) ? json_int(j.at(key), where + "." + key, allowed) : fallback;
+}
+
+json optional_object(const json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) return json::object();
+  if (!j.at(key).is_object())
+    throw InvalidSetting(where + "." + key, "must be a JSON object of settings (got " + std::string(j.at(key).type_name()) + ")");
+  return j.at(key);
 }
 
 void check_keys(const json& j, const std::string& where, std::initializer_list<const char*> allowed) {
@@ -100,7 +124,7 @@ void check_keys(const json& j, const std::string& where, std::initializer_list<c
 
 json shipped_experiment(const std::string& name) {
   const char* text = name == "table1" ? kExperimentTable1 : name == "table2" ? kExperimentTable2 : nullptr;
-  if (!text) throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got '" + name + "')");
+  if (!text) throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got " + quote_input(name) + ")");
   return json::parse(text);
 }
 
@@ -128,19 +152,24 @@ Experiment parse_experiment_fields(const json& j) {
   e.source = j;
   e.name = typed<std::string>(field(j, "name", "experiment"), "experiment.name");
   if (!plain_name(e.name))
-    throw InvalidSetting("experiment.name", "must be lower-case letters, digits, - or _ (got '" + e.name + "')");
-  e.title = j.value("title", e.name);
+    throw InvalidSetting("experiment.name", "must be lower-case letters, digits, - or _ (got " + quote_input(e.name) + ")");
+  e.title = optional_field<std::string>(j, "title", "experiment", e.name);
+  (void)optional_field<std::string>(j, "notes", "experiment", "");
   e.system = typed<std::string>(field(j, "system", "experiment"), "experiment.system");
   (void)make_system(e.system);
-  e.settings = j.value("settings", json::object());
-  e.trials = typed<int>(field(j, "trials", "experiment"), "experiment.trials");
+  e.settings = optional_object(j, "settings", "experiment");
+  e.trials = json_int(field(j, "trials", "experiment"), "experiment.trials", "1..1000000");
   if (e.trials < 1 || e.trials > 1000000)
     throw InvalidSetting("experiment.trials", "must be in 1..1000000 (got " + std::to_string(e.trials) + ")");
   e.seed = typed<std::uint64_t>(field(j, "seed", "experiment"), "experiment.seed");
-  for (const auto& c : typed<json>(field(j, "controllers", "experiment"), "experiment.controllers")) {
+  const json& controllers = field(j, "controllers", "experiment");
+  if (!controllers.is_array())
+    throw InvalidSetting("experiment.controllers", "must be a list of {name, settings} (got " +
+                                                       std::string(controllers.type_name()) + ")");
+  for (const auto& c : controllers) {
     check_keys(c, "experiment.controllers[]", {"name", "settings"});
-    e.controllers.push_back({typed<std::string>(field(c, "name", "experiment.controllers[]"), "controllers[].name"),
-                             c.value("settings", json::object())});
+    e.controllers.push_back({typed<std::string>(field(c, "name", "experiment.controllers[]"), "experiment.controllers[].name"),
+                             optional_object(c, "settings", "experiment.controllers[]")});
   }
   auto has_controller = [&](const std::string& n) {
     return std::any_of(e.controllers.begin(), e.controllers.end(), [&](const auto& c) { return c.name == n; });
@@ -151,15 +180,15 @@ Experiment parse_experiment_fields(const json& j) {
   for (const auto& c : e.controllers) {
     if (!names.insert(c.name).second) throw InvalidSetting("experiment.controllers", "names '" + c.name + "' twice");
     if (!plain_name(c.name))
-      throw InvalidSetting("experiment.controllers[].name", "must be lower-case letters, digits, - or _ (got '" + c.name + "')");
+      throw InvalidSetting("experiment.controllers[].name", "must be lower-case letters, digits, - or _ (got " + quote_input(c.name) + ")");
   }
   const json& rows = field(j, "rows", "experiment");
   if (!rows.is_array() || rows.empty()) throw InvalidSetting("experiment.rows", "must be a non-empty list");
   for (const auto& r : rows) {
     check_keys(r, "experiment.rows[]", {"label", "settings", "paper", "trajectories"});
-    e.rows.push_back({typed<std::string>(field(r, "label", "experiment.rows[]"), "rows[].label"),
-                      r.value("settings", json::object()), r.value("paper", json()),
-                      r.value("trajectories", false)});
+    e.rows.push_back({typed<std::string>(field(r, "label", "experiment.rows[]"), "experiment.rows[].label"),
+                      optional_object(r, "settings", "experiment.rows[]"), r.value("paper", json()),
+                      optional_field<bool>(r, "trajectories", "experiment.rows[]", false)});
     const ExperimentRow& row = e.rows.back();
     if (row.label.empty() || row.label.find_first_of("\"\n\r|") != std::string::npos)
       throw InvalidSetting("experiment.rows[].label", "must be non-empty, without quotes, | or line breaks");
@@ -175,46 +204,63 @@ Experiment parse_experiment_fields(const json& j) {
   if (e.success_rule == "cartpole_balance") {
     check_keys(success, "experiment.success", {"rule", "balance_angle", "hold_time", "loss_angle", "final_window"});
     if (e.system != "cartpole") throw InvalidSetting("experiment.success.rule", "cartpole_balance needs the cartpole");
-    e.balance.balance_angle = success.value("balance_angle", e.balance.balance_angle);
-    e.balance.hold_time = success.value("hold_time", e.balance.hold_time);
-    e.balance.loss_angle = success.value("loss_angle", e.balance.loss_angle);
-    e.balance.final_window = success.value("final_window", e.balance.final_window);
+    e.balance.balance_angle = optional_field<double>(success, "balance_angle", "experiment.success", e.balance.balance_angle);
+    e.balance.hold_time = optional_field<double>(success, "hold_time", "experiment.success", e.balance.hold_time);
+    e.balance.loss_angle = optional_field<double>(success, "loss_angle", "experiment.success", e.balance.loss_angle);
+    e.balance.final_window = optional_field<double>(success, "final_window", "experiment.success", e.balance.final_window);
     for (double v : {e.balance.balance_angle, e.balance.hold_time, e.balance.loss_angle, e.balance.final_window})
       if (!(v > 0) || !std::isfinite(v)) throw InvalidSetting("experiment.success", "angles and times must be > 0");
   } else if (e.success_rule == "quadrotor_crash") {
     check_keys(success, "experiment.success", {"rule"});
     if (e.system != "quadrotor") throw InvalidSetting("experiment.success.rule", "quadrotor_crash needs the quadrotor");
   } else {
-    throw InvalidSetting("experiment.success.rule", "must be cartpole_balance or quadrotor_crash (got '" + e.success_rule + "')");
+    throw InvalidSetting("experiment.success.rule", "must be cartpole_balance or quadrotor_crash (got " + quote_input(e.success_rule) + ")");
   }
   const json& cal = field(j, "calibration", "experiment");
   check_keys(cal, "experiment.calibration", {"seed", "trials", "row", "min_ess_fraction", "candidates", "rule"});
-  e.calibration_seed = typed<std::uint64_t>(field(cal, "seed", "experiment.calibration"), "calibration.seed");
+  e.calibration_seed = typed<std::uint64_t>(field(cal, "seed", "experiment.calibration"), "experiment.calibration.seed");
   if (e.calibration_seed == e.seed) throw InvalidSetting("experiment.calibration.seed", "must differ from experiment.seed");
-  e.calibration_trials = typed<int>(field(cal, "trials", "experiment.calibration"), "calibration.trials");
+  e.calibration_trials = json_int(field(cal, "trials", "experiment.calibration"), "experiment.calibration.trials", "1..10000");
   if (e.calibration_trials < 1 || e.calibration_trials > 10000)
     throw InvalidSetting("experiment.calibration.trials", "must be in 1..10000");
-  e.calibration_row = cal.value("row", 0);
+  e.calibration_row = optional_int(cal, "row", "experiment.calibration", 0, "0..(rows - 1), an index of experiment.rows");
   if (e.calibration_row < 0 || e.calibration_row >= static_cast<int>(e.rows.size()))
     throw InvalidSetting("experiment.calibration.row", "must index experiment.rows");
-  e.min_ess_fraction = cal.value("min_ess_fraction", e.min_ess_fraction);
+  e.min_ess_fraction = optional_field<double>(cal, "min_ess_fraction", "experiment.calibration", e.min_ess_fraction);
+  (void)optional_field<std::string>(cal, "rule", "experiment.calibration", "");
   if (!(e.min_ess_fraction >= 0 && e.min_ess_fraction <= 1))
     throw InvalidSetting("experiment.calibration.min_ess_fraction", "must be in [0, 1]");
-  for (const auto& c : typed<json>(field(cal, "candidates", "experiment.calibration"), "calibration.candidates")) {
+  const json& candidates = field(cal, "candidates", "experiment.calibration");
+  if (!candidates.is_array())
+    throw InvalidSetting("experiment.calibration.candidates", "must be a list of objects (got " +
+                                                                  std::string(candidates.type_name()) + ")");
+  for (const auto& c : candidates) {
     if (!c.is_object()) throw InvalidSetting("experiment.calibration.candidates", "must be a list of objects");
     e.candidates.push_back(c);
   }
   if (e.candidates.empty()) throw InvalidSetting("experiment.calibration.candidates", "must not be empty");
-  e.trajectory_stride = j.value("trajectory_stride", 5);
+  e.trajectory_stride = optional_int(j, "trajectory_stride", "experiment", 5, "1..2147483647");
   if (e.trajectory_stride < 1) throw InvalidSetting("experiment.trajectory_stride", "must be >= 1");
-  e.figure1_row = j.value("figure1_row", -1);
-  if (e.figure1_row >= static_cast<int>(e.rows.size()))
+  e.figure1_row = optional_int(j, "figure1_row", "experiment", -1, "-1 (none) or an index of experiment.rows");
+  if (e.figure1_row < -1 || e.figure1_row >= static_cast<int>(e.rows.size()))
     throw InvalidSetting("experiment.figure1_row", "must index experiment.rows");
   // Every combination must be valid settings before any work starts.
+  // A bad value is named with where it came from (which row, candidate and controller).
   const auto system = make_system(e.system);
-  for (const auto& cand : e.candidates)
-    for (const auto& row : e.rows)
-      for (const auto& ctl : e.controllers) (void)make_mpc_settings(trial_config(e, cand, row, ctl, e.seed), *system);
+  for (std::size_t k = 0; k < e.candidates.size(); ++k)
+    for (std::size_t r = 0; r < e.rows.size(); ++r)
+      for (const auto& ctl : e.controllers) {
+        try {
+          (void)make_mpc_settings(trial_config(e, e.candidates[k], e.rows[r], ctl, e.seed), *system);
+        } catch (const InvalidSetting& x) {
+          const std::string prefix = "invalid " + x.field() + ": ";
+          const std::string what = x.what();
+          throw InvalidSetting(x.field(), what.substr(what.rfind(prefix, 0) == 0 ? prefix.size() : 0) +
+                                              " (in experiment.rows[" + std::to_string(r) +
+                                              "] with experiment.calibration.candidates[" + std::to_string(k) +
+                                              "] and controller '" + ctl.name + "')");
+        }
+      }
   return e;
 }
 
@@ -230,7 +276,7 @@ Config trial_config(const Experiment& e, const json& candidate, const Experiment
   for (const auto& [part, where] : parts) {
     if (part->contains("system") || part->contains("seed"))
       throw InvalidSetting(where, "must not set system or seed (the experiment sets them)");
-    apply_json(c, *part);
+    apply_json(c, *part, where);
   }
   c.seed = seed;
   return c;
@@ -393,7 +439,7 @@ Shard parse_shard(const std::string& text) {
   std::istringstream in(text);
   if (!(in >> s.index >> slash >> s.count) || slash != '/' || !in.eof() || s.count < 1 || s.count > 100000 ||
       s.index < 0 || s.index >= s.count)
-    throw InvalidSetting("shard", "must be i/n with 0 <= i < n (got '" + text + "')");
+    throw InvalidSetting("shard", "must be i/n with 0 <= i < n (got " + quote_input(text) + ")");
   return s;
 }
 
@@ -419,6 +465,11 @@ void claim_folder(const fs::path& dir, const json& manifest) {
     } catch (const json::exception&) {
       throw InvalidSetting("out", "'" + p.string() + "' is corrupted; use another --out");
     }
+    if (!previous.is_object() || previous.value("format", json()) != manifest["format"])
+      throw InvalidSetting("out", "'" + p.string() + "' has format " +
+                                      shorten_echoes(previous.is_object() && previous.contains("format") ? previous["format"].dump() : "none") +
+                                      ", expected " + manifest["format"].dump() +
+                                      " (a folder of another version of mppi-jump); use another --out");
     if (previous != manifest)
       throw InvalidSetting("out", "'" + dir.string() + "' holds a run with other arguments (the experiment or "
                                   "--shard differ); use another --out, or the same arguments to resume");
@@ -1220,12 +1271,13 @@ Experiment load_experiment(const ReproduceOptions& o, const std::string& target)
   json j;
   if (!o.experiment_file.empty()) {
     require_readable_file("experiment", o.experiment_file);
+    require_size_at_most("experiment", o.experiment_file, kSettingsFileLimit, "an experiment file");
     std::ifstream in(o.experiment_file);
     if (!in) throw InvalidSetting("experiment", "cannot read '" + o.experiment_file + "'");
     try {
       j = json::parse(in);
     } catch (const std::exception& err) {
-      throw InvalidSetting("experiment", "'" + o.experiment_file + "' is not valid JSON: " + err.what());
+      throw InvalidSetting("experiment", "'" + o.experiment_file + "' is not valid JSON: " + shorten_echoes(err.what()));
     }
   } else {
     j = shipped_experiment(target);
@@ -1251,7 +1303,7 @@ int run_reproduce(const ReproduceOptions& o) {
     else if (t == "all") tables = {"table1", "table2"}, figures = true;
     else if (t == "figures") figures = true;
     else if (t == "merge") merge = true;
-    else throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got '" + t + "')");
+    else throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got " + quote_input(t) + ")");
   }
   if (!o.experiment_file.empty()) {
     if (tables.size() > 1 || figures) throw InvalidSetting("experiment", "runs one experiment: give one target, table1");

@@ -356,3 +356,24 @@ TEST_F(Cli, KilledRunsAndComparesResumeToTheSameOutput) {
     EXPECT_GE(interrupted, 3) << "the work finished before it could be killed";
   }
 }
+
+// Issue 10: a checkpoint or results file holding a non-finite number (an episode whose running
+// cost overflowed, λ = 1e308) is read back: before, nlohmann wrote null, and the rerun was refused
+// ("checkpoint is malformed", exit 2) or failed as an internal error (compare, exit 1).
+TEST_F(Cli, ResumesFilesThatHoldNonFiniteNumbers) {
+  const std::string settings = "--samples 4 --horizon 3 --steps 4 --lambda 1e308";
+  const Result first = run("run " + settings + " --checkpoint " + path("ck.json") + " --checkpoint-every 1");
+  ASSERT_EQ(first.status, 1) << first.output;  // aborted: no sampled cost is finite
+  std::ifstream in(path("ck.json"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"running_cost\":\"inf\""), std::string::npos) << text.substr(0, 300);
+  const Result again = run("run " + settings + " --checkpoint " + path("ck.json"));
+  EXPECT_EQ(again.status, 1) << again.output;
+  EXPECT_EQ(again.output, first.output);
+
+  const Result whole = run("compare " + settings + " --trials 2");
+  ASSERT_EQ(run("compare " + settings + " --trials 1 --results " + path("r.json")).status, 1);
+  const Result resumed = run("compare " + settings + " --trials 2 --results " + path("r.json"));
+  EXPECT_EQ(resumed.status, 1) << resumed.output;
+  EXPECT_EQ(resumed.output, whole.output);
+}
