@@ -21,6 +21,14 @@ target_compile_definitions(cli_tests PRIVATE MPPI_JUMP_BINARY="$<TARGET_FILE:mpp
 add_dependencies(cli_tests mppi-jump)
 gtest_discover_tests(cli_tests PROPERTIES LABELS unit)
 
+# The bad-input battery (issue 10): a table of bad inputs to every command, each refused with
+# exit 2, one line naming the field, and no file created or changed.
+add_executable(bad_input_battery_tests test_bad_input_battery.cpp)
+target_link_libraries(bad_input_battery_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(bad_input_battery_tests PRIVATE MPPI_JUMP_BINARY="$<TARGET_FILE:mppi-jump>")
+add_dependencies(bad_input_battery_tests mppi-jump)
+gtest_discover_tests(bad_input_battery_tests PROPERTIES LABELS unit TIMEOUT 60)
+
 # The statistics `compare` prints (app/statistics.cpp), against known values and exact sums.
 add_executable(compare_statistics_tests test_compare_statistics.cpp)
 target_link_libraries(compare_statistics_tests PRIVATE mppi_jump_app rapidcheck rapidcheck_gtest GTest::gtest_main)
