@@ -22,6 +22,17 @@ find_library(SLEEF_LIBRARY sleef REQUIRED)
 # optimized/ then give the same bits on every x86-64 machine (docs/performance.md).
 add_compile_options(-ffp-contract=off)
 
+# Sanitizer builds (docs/testing.md, "Sanitizers, valgrind and fuzzing"): e.g.
+#   -DMPPI_JUMP_SANITIZE=address,undefined   (gcc or clang; build-asan/ in scripts/test.sh)
+#   -DMPPI_JUMP_SANITIZE=thread              (clang with LLVM's libomp; build-tsan/)
+# Every target, the tests included, is built and linked with it; any report aborts the process
+# (-fno-sanitize-recover=all), so a test that triggers one fails.
+set(MPPI_JUMP_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list for the whole build (empty: none)")
+if(MPPI_JUMP_SANITIZE)
+  add_compile_options(-fsanitize=${MPPI_JUMP_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MPPI_JUMP_SANITIZE})
+endif()
+
 add_subdirectory(reference)
 add_subdirectory(optimized)
 add_subdirectory(app)

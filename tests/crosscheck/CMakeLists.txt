@@ -23,6 +23,10 @@ target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::optim
                       GTest::gtest_main)
 gtest_discover_tests(crosscheck_reference_vs_optimized PROPERTIES LABELS crosscheck
                      ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=100 verbose_progress=0")
-add_executable(crosscheck_allocations test_allocations.cpp)
-target_link_libraries(crosscheck_allocations PRIVATE mppi_jump::optimized GTest::gtest_main)
-gtest_discover_tests(crosscheck_allocations PROPERTIES LABELS crosscheck)
+# It interposes malloc itself, which a sanitizer's runtime also does: not built under
+# MPPI_JUMP_SANITIZE (docs/testing.md, "Sanitizers, valgrind and fuzzing").
+if(NOT MPPI_JUMP_SANITIZE)
+  add_executable(crosscheck_allocations test_allocations.cpp)
+  target_link_libraries(crosscheck_allocations PRIVATE mppi_jump::optimized GTest::gtest_main)
+  gtest_discover_tests(crosscheck_allocations PROPERTIES LABELS crosscheck)
+endif()

@@ -31,7 +31,7 @@ LinearSystem noise_carrier(int p, int q) {
   m.A = Matrix::Zero(p, p);
   m.G = Matrix::Identity(p, p);
   m.B = Matrix::Identity(p, p);
-  m.H = Matrix::Identity(p, p).leftCols(q);
+  m.H = Matrix::Identity(p, q);  // p x q, ones on the diagonal (leftCols(q) of a p x p identity reads past it for q > p)
   m.Q = Matrix::Zero(p, p);
   m.Q_final = Matrix::Zero(p, p);
   m.x0 = Vector::Zero(p);
