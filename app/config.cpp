@@ -1,6 +1,8 @@
 #include "config.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "mppi_jump/cartpole.hpp"
@@ -111,6 +113,10 @@ T get(const nlohmann::json& j, const std::string& key) {
   }
 }
 
+int int_setting(const nlohmann::json& j, const std::string& key) {
+  return static_cast<int>(json_integer(j, key, -2147483647, 2147483647));
+}
+
 CovarianceSpec covariance_from_json(const nlohmann::json& j, const std::string& key) {
   CovarianceSpec spec;
   if (j.is_number()) {
@@ -133,10 +139,10 @@ void apply_json(Config& c, const nlohmann::json& json) {
     if (key == "system") c.system = get<std::string>(v, key);
     else if (key == "controller") c.controller = get<std::string>(v, key);
     else if (key == "law") c.law = get<std::string>(v, key);
-    else if (key == "samples") c.samples = get<int>(v, key);
-    else if (key == "horizon") c.horizon = get<int>(v, key);
-    else if (key == "steps") c.steps = get<int>(v, key);
-    else if (key == "iterations") c.iterations = get<int>(v, key);
+    else if (key == "samples") c.samples = int_setting(v, key);
+    else if (key == "horizon") c.horizon = int_setting(v, key);
+    else if (key == "steps") c.steps = int_setting(v, key);
+    else if (key == "iterations") c.iterations = int_setting(v, key);
     else if (key == "dt") c.dt = get<double>(v, key);
     else if (key == "lambda") c.lambda = get<double>(v, key);
     else if (key == "exploration") c.exploration = get<double>(v, key);
@@ -148,10 +154,68 @@ void apply_json(Config& c, const nlohmann::json& json) {
     else if (key == "nu") c.nu = get<double>(v, key);
     else if (key == "jump_scaling") c.jump_scaling = get<std::string>(v, key);
     else if (key == "importance_noise") c.importance_noise = get<std::string>(v, key);
-    else if (key == "seed") c.seed = get<unsigned long long>(v, key);
+    else if (key == "seed") c.seed = json_unsigned(v, key);
     else if (key == "initial_state") c.initial_state = get<std::vector<double>>(v, key);
     else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
   }
+}
+
+Config config_from_json(const nlohmann::json& file, const std::optional<std::string>& system_flag) {
+  if (!file.is_object()) throw InvalidSetting("config", "must be a JSON object");
+  std::string system = "cartpole";
+  if (file.contains("system")) {
+    if (!file["system"].is_string()) throw InvalidSetting("system", "must be a string");
+    system = file["system"].get<std::string>();
+  }
+  if (system_flag) system = *system_flag;
+  Config c = default_config(system);
+  apply_json(c, file);
+  c.system = system;
+  return c;
+}
+
+namespace {
+std::string json_text(const nlohmann::json& j) {
+  std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+}  // namespace
+
+long long json_integer(const nlohmann::json& j, const std::string& field, long long low, long long high) {
+  const std::string allowed =
+      "must be an integer in " + std::to_string(low) + ".." + std::to_string(high) + " (got " + json_text(j) + ")";
+  if (j.is_number_unsigned()) {
+    const auto v = j.get<unsigned long long>();
+    if (high < 0 || v > static_cast<unsigned long long>(high)) throw InvalidSetting(field, allowed);
+    if (static_cast<long long>(v) < low) throw InvalidSetting(field, allowed);
+    return static_cast<long long>(v);
+  }
+  if (j.is_number_integer()) {
+    const auto v = j.get<long long>();
+    if (v < low || v > high) throw InvalidSetting(field, allowed);
+    return v;
+  }
+  if (j.is_number_float()) {
+    // Compared as doubles before any conversion: a cast of an out-of-range double is undefined.
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || v != std::floor(v) || v < static_cast<double>(low) || v > static_cast<double>(high) ||
+        v < -9223372036854775808.0 || v >= 9223372036854775808.0)
+      throw InvalidSetting(field, allowed);
+    return static_cast<long long>(v);
+  }
+  throw InvalidSetting(field, allowed);
+}
+
+unsigned long long json_unsigned(const nlohmann::json& j, const std::string& field) {
+  const std::string allowed = "must be a non-negative integer below 2^64 (got " + json_text(j) + ")";
+  if (j.is_number_unsigned()) return j.get<unsigned long long>();
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    if (std::isfinite(v) && v == std::floor(v) && v >= 0 && v < 18446744073709551616.0)
+      return static_cast<unsigned long long>(v);
+  }
+  throw InvalidSetting(field, allowed);
 }
 
 std::unique_ptr<System> make_system(const std::string& name) {
@@ -229,6 +293,35 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
                                                static_cast<Eigen::Index>(c.initial_state.size()));
   reference::validate(system, s);
   return s;
+}
+
+// The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
+// 16 GiB): the perturbations of one iteration (M·N·m doubles), the per-sample records where
+// they are kept (the reference's rollouts, or `update`'s trace: n(N+1) + (p+m+q)N doubles and N
+// flags per sample, and for the trace the JSON text, ≈ 25 bytes a number), and the episode.
+void check_memory(const System& system, const Config& c, bool records, bool trace_text, bool reference_implementation) {
+  const double M = c.samples, N = c.horizon, n = static_cast<double>(system.state_dim()),
+               m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
+               q = static_cast<double>(system.jump_dim());
+  const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
+  double bytes = 8.0 * M * N * m + 8.0 * c.steps * (n + m + p + q);
+  if (records || reference_implementation) bytes += M * per_sample_record;
+  if (trace_text) bytes += M * 25.0 * (p + q + m + 1) * N;
+  double limit_gib = 16;
+  if (const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB"); env && *env) {
+    const auto v = parse_finite_number(env);
+    if (!v || *v <= 0) throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB");
+    limit_gib = *v;
+  }
+  const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
+  if (gib > limit_gib) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                  "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                  c.samples, c.horizon, gib, limit_gib);
+    throw InvalidSetting("samples", text);
+  }
 }
 
 nlohmann::json to_json(const Config& c) {

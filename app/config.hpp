@@ -41,6 +41,16 @@ Config default_config(const std::string& system);
 // Apply a JSON object; unknown keys and wrong types are errors naming the key.
 void apply_json(Config& config, const nlohmann::json& json);
 
+// The settings of a `--config` file (a JSON object): the defaults of its system (`system_flag`
+// if given, else the file's "system", else cartpole), then the file. Throws InvalidSetting.
+Config config_from_json(const nlohmann::json& file, const std::optional<std::string>& system_flag = std::nullopt);
+
+// An integer of a JSON document in [low, high] (an integral number such as 100.0 counts), else
+// InvalidSetting naming `field`. nlohmann's get<int>() of 1e300 or 2^40 is undefined behaviour or
+// wraps silently; every integer the program reads from a file goes through these.
+long long json_integer(const nlohmann::json& j, const std::string& field, long long low, long long high);
+unsigned long long json_unsigned(const nlohmann::json& j, const std::string& field);
+
 // The whole text (surrounding blanks allowed) as one finite number, or nothing.
 std::optional<double> parse_finite_number(const std::string& text);
 
@@ -62,6 +72,13 @@ Controller parse_controller(const std::string& text);
 UpdateLaw parse_law(const std::string& text);
 JumpScaling parse_jump_scaling(const std::string& text);
 ImportanceNoise parse_importance_noise(const std::string& text);
+
+// Refuses (InvalidSetting naming "samples") a request whose memory is above
+// MPPI_JUMP_MEMORY_LIMIT_GIB (default 16): the perturbations of one iteration, the per-sample
+// records where kept (`records`, or the reference implementation), `update --trace`'s text, and
+// the episode.
+void check_memory(const System& system, const Config& config, bool records, bool trace_text,
+                  bool reference_implementation);
 
 nlohmann::json to_json(const Config& config);
 

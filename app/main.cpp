@@ -121,35 +121,11 @@ unsigned long long parse_seed(const std::string& text) {
   return v;
 }
 
-// A JSON file given for `field` (config, checkpoint, results). libstdc++'s filebuf throws on a
-// read error (e.g. a directory), so that is caught and named too.
-json read_json_file(const std::string& path, const std::string& field = "config") {
-  require_readable_file(field, path);
-  std::ifstream in(path);
-  if (!in) throw InvalidSetting(field, "cannot read '" + path + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + e.what());
-  } catch (const std::ios_base::failure& e) {
-    throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
-  }
-}
-
 // System defaults, then the JSON file, then the flags.
 Config resolve_config(const SettingFlags& f) {
   json file = json::object();
-  if (!f.config_file.empty()) file = read_json_file(f.config_file);
-  if (!file.is_object()) throw InvalidSetting("config", "must be a JSON object");
-  std::string system = "cartpole";
-  if (file.contains("system")) {
-    if (!file["system"].is_string()) throw InvalidSetting("system", "must be a string");
-    system = file["system"].get<std::string>();
-  }
-  if (f.given("system")) system = f.values.at("system");
-  Config c = default_config(system);
-  apply_json(c, file);
-  c.system = system;
+  if (!f.config_file.empty()) file = read_json_file(f.config_file, "config");
+  Config c = config_from_json(file, f.given("system") ? std::optional<std::string>(f.values.at("system")) : std::nullopt);
   auto text = [&](const std::string& field) -> const std::string* {
     return f.given(field) ? &f.values.at(field) : nullptr;
   };
@@ -184,33 +160,8 @@ void check_implementation() {
     throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
 }
 
-// The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
-// 16 GiB): the perturbations of one iteration (M·N·m doubles), the per-sample records where
-// they are kept (the reference's rollouts, or `update`'s trace: n(N+1) + (p+m+q)N doubles and N
-// flags per sample, and for the trace the JSON text, ≈ 25 bytes a number), and the episode.
 void check_memory(const System& system, const Config& c, bool records, bool trace_text) {
-  const double M = c.samples, N = c.horizon, n = static_cast<double>(system.state_dim()),
-               m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
-               q = static_cast<double>(system.jump_dim());
-  const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
-  double bytes = 8.0 * M * N * m + 8.0 * c.steps * (n + m + p + q);
-  if (records || implementation == "reference") bytes += M * per_sample_record;
-  if (trace_text) bytes += M * 25.0 * (p + q + m + 1) * N;
-  double limit_gib = 16;
-  if (const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB"); env && *env) {
-    const auto v = parse_finite_number(env);
-    if (!v || *v <= 0) throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB");
-    limit_gib = *v;
-  }
-  const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
-  if (gib > limit_gib) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
-                  "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
-                  c.samples, c.horizon, gib, limit_gib);
-    throw InvalidSetting("samples", text);
-  }
+  app::check_memory(system, c, records, trace_text, implementation == "reference");
 }
 
 EpisodeResult run_episode(const System& system, const MpcSettings& settings, const ProgressCallback& progress,
@@ -331,17 +282,10 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
 
   // Resume: the results file holds the settings and every finished (trial, controller).
   json record = {{"settings", to_json(base)}, {"trials", json::array()}};
-  if (!results_path.empty() && std::ifstream(results_path)) {
-    const json previous = read_json_file(results_path, "results");
-    if (!previous.contains("settings") || previous["settings"] != record["settings"])
-      throw InvalidSetting("results", "'" + results_path + "' was made with other settings; "
-                                      "use another file or the same settings to resume");
-    record["trials"] = previous.value("trials", json::array());
-  }
-  auto finished = [&](int trial, const std::string& controller) -> const json* {
-    for (const auto& t : record["trials"])
-      if (t["trial"] == trial && t["controller"] == controller) return &t;
-    return nullptr;
+  if (!results_path.empty() && std::ifstream(results_path))
+    record["trials"] = compare_trials_from_json(read_json_file(results_path, "results"), record["settings"], results_path);
+  auto finished = [&](int trial, const std::string& controller) {
+    return find_compare_trial(record["trials"], trial, controller);
   };
 
   const bool show = show_progress(progress);
@@ -365,19 +309,10 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   }
 
   // Paired comparison over trials 0..trials−1.
-  int success_new = 0, success_old = 0, only_new = 0, only_old = 0;
-  double cost_new = 0, cost_old = 0;
-  for (int trial = 0; trial < trials; ++trial) {
-    const json& n = *finished(trial, "new");
-    const json& o = *finished(trial, "old");
-    const bool sn = n["success"], so = o["success"];
-    success_new += sn;
-    success_old += so;
-    only_new += sn && !so;
-    only_old += so && !sn;
-    cost_new += n["running_cost"].get<double>() / trials;
-    cost_old += o["running_cost"].get<double>() / trials;
-  }
+  const PairedSummary paired = paired_summary(record["trials"], trials);
+  const int success_new = paired.success_new, success_old = paired.success_old, only_new = paired.only_new,
+            only_old = paired.only_old;
+  const double cost_new = paired.mean_cost_new, cost_old = paired.mean_cost_old;
   const double p = mcnemar_p_value(only_new, only_old);
   const auto ci_new = wilson_interval(success_new, trials), ci_old = wilson_interval(success_old, trials);
   if (as_json) {

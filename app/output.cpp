@@ -12,6 +12,8 @@
 
 namespace mppi_jump::app {
 
+using json_t = nlohmann::json;
+
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
@@ -66,6 +68,10 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
   require_readable_file("controls file", path);
   std::ifstream in(path);
   if (!in) throw InvalidSetting("controls file", "cannot read '" + path + "'");
+  return read_numeric_csv(in, path, header);
+}
+
+Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header) {
   std::string line;
   if (!std::getline(in, line)) throw InvalidSetting("controls file", "'" + path + "' is empty");
   std::vector<std::string> names;
@@ -100,6 +106,72 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
     for (std::size_t j = 0; j < names.size(); ++j) m(i, j) = rows[i][j];
   if (header) *header = names;
   return m;
+}
+
+json_t read_json_file(const std::string& path, const std::string& field) {
+  require_readable_file(field, path);
+  std::ifstream in(path);
+  if (!in) throw InvalidSetting(field, "cannot read '" + path + "'");
+  return parse_json(in, path, field);
+}
+
+// libstdc++'s filebuf throws on a read error (e.g. a directory), so that is caught and named too.
+json_t parse_json(std::istream& in, const std::string& path, const std::string& field) {
+  try {
+    return json_t::parse(in);
+  } catch (const json_t::exception& e) {
+    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
+  }
+}
+
+json_t compare_trials_from_json(const json_t& previous, const json_t& settings, const std::string& path) {
+  if (!previous.is_object() || !previous.contains("settings") || previous["settings"] != settings)
+    throw InvalidSetting("results", "'" + path + "' was made with other settings; "
+                                    "use another file or the same settings to resume");
+  json_t trials = previous.value("trials", json_t::array());
+  if (!trials.is_array()) throw InvalidSetting("results", "'" + path + "': 'trials' must be a list");
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const json_t& t = trials[i];
+    const std::string where = "'" + path + "' trial record " + std::to_string(i);
+    if (!t.is_object()) throw InvalidSetting("results", where + " is not an object");
+    if (!t.contains("trial")) throw InvalidSetting("results", where + " has no 'trial'");
+    json_integer(t["trial"], "results trial", 0, 2147483647);
+    if (!t.contains("controller") || !t["controller"].is_string() ||
+        (t["controller"] != "new" && t["controller"] != "old"))
+      throw InvalidSetting("results", where + ": 'controller' must be \"new\" or \"old\"");
+    if (!t.contains("success") || !t["success"].is_boolean())
+      throw InvalidSetting("results", where + ": 'success' must be true or false");
+    if (!t.contains("running_cost") || !t["running_cost"].is_number())
+      throw InvalidSetting("results", where + ": 'running_cost' must be a number");
+    if (!t.contains("outcome") || !t["outcome"].is_string())
+      throw InvalidSetting("results", where + ": 'outcome' must be a string");
+  }
+  return trials;
+}
+
+const json_t* find_compare_trial(const json_t& trials, int trial, const std::string& controller) {
+  for (const auto& t : trials)
+    if (t["trial"] == trial && t["controller"] == controller) return &t;
+  return nullptr;
+}
+
+PairedSummary paired_summary(const json_t& trials, int count) {
+  PairedSummary s;
+  for (int trial = 0; trial < count; ++trial) {
+    const json_t* n = find_compare_trial(trials, trial, "new");
+    const json_t* o = find_compare_trial(trials, trial, "old");
+    if (!n || !o) throw std::logic_error("paired_summary: trial " + std::to_string(trial) + " is missing");
+    const bool sn = (*n)["success"].get<bool>(), so = (*o)["success"].get<bool>();
+    s.success_new += sn;
+    s.success_old += so;
+    s.only_new += sn && !so;
+    s.only_old += so && !sn;
+    s.mean_cost_new += (*n)["running_cost"].get<double>() / count;
+    s.mean_cost_old += (*o)["running_cost"].get<double>() / count;
+  }
+  return s;
 }
 
 namespace {
@@ -147,7 +219,7 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::
     throw InvalidSetting("checkpoint", "was written with other settings; use another file or the same settings");
   try {
     EpisodeCheckpoint c;
-    c.next_step = j.at("next_step").get<int>();
+    c.next_step = static_cast<int>(json_integer(j.at("next_step"), "checkpoint next_step", 0, steps));
     if (c.next_step < 0 || c.next_step > steps)
       throw InvalidSetting("checkpoint", "next_step is outside 0.." + std::to_string(steps));
     const Eigen::Index t = c.next_step;
@@ -163,12 +235,13 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::
     columns_from_json(j.at("executed_controls"), e.controls, t, "executed_controls");
     columns_from_json(j.at("true_diffusion"), e.true_diffusion, t, "true_diffusion");
     columns_from_json(j.at("true_marks"), e.true_marks, t, "true_marks");
-    const auto jumps = j.at("true_jumps").get<std::vector<int>>();
-    if (static_cast<Eigen::Index>(jumps.size()) != t)
+    const json_t& jumps = j.at("true_jumps");
+    if (!jumps.is_array() || static_cast<Eigen::Index>(jumps.size()) != t)
       throw InvalidSetting("checkpoint", "'true_jumps' has the wrong length");
-    for (Eigen::Index i = 0; i < t; ++i) e.true_jumps[i] = static_cast<char>(jumps[i] != 0);
+    for (Eigen::Index i = 0; i < t; ++i)
+      e.true_jumps[i] = static_cast<char>(json_integer(jumps[static_cast<std::size_t>(i)], "checkpoint true_jumps", 0, 1));
     e.running_cost = j.at("running_cost").get<double>();
-    e.nonfinite_samples = j.at("nonfinite_samples").get<long long>();
+    e.nonfinite_samples = json_integer(j.at("nonfinite_samples"), "checkpoint nonfinite_samples", 0, 9223372036854775807LL);
     e.min_effective_sample_size = j.at("min_effective_sample_size").get<double>();
     e.effective_sample_sizes = j.at("effective_sample_sizes").get<std::vector<double>>();
     return c;

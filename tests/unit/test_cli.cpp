@@ -356,3 +356,71 @@ TEST_F(Cli, KilledRunsAndComparesResumeToTheSameOutput) {
     EXPECT_GE(interrupted, 3) << "the work finished before it could be killed";
   }
 }
+
+// Issue 10 (found reading app/config.cpp while writing fuzz/fuzz_config): integers in a
+// config file went through nlohmann's get<int>(), which truncates 2.5 to 2, wraps 4294967297
+// to 1 and -1 (as a seed) to 2^64 − 1, and is undefined behaviour for 1e300 (UBSan:
+// float-cast-overflow). All are refused now.
+TEST_F(Cli, ConfigFileIntegersMustBeIntegersInRange) {
+  const auto rejected = [&](const std::string& name, const std::string& json, const std::string& field) {
+    write(name, json);
+    expect_rejected("sample --samples 2 --horizon 3 --config " + path(name) + " --output " + path("s.csv"), field,
+                    "s.csv");
+  };
+  rejected("wrap.json", "{\"horizon\": 4294967297}", "horizon");
+  rejected("fraction.json", "{\"horizon\": 2.5}", "horizon");
+  rejected("huge.json", "{\"horizon\": 1e300}", "horizon");
+  rejected("negative_seed.json", "{\"seed\": -1}", "seed");
+  rejected("fraction_seed.json", "{\"seed\": 0.5}", "seed");
+  rejected("big_seed.json", "{\"seed\": 1e30}", "seed");
+  // Integral numbers written as such still work, in either spelling.
+  write("ok.json", "{\"horizon\": 3.0, \"seed\": 18446744073709551615, \"steps\": 1e1}");
+  const Result ok = run("sample --samples 2 --config " + path("ok.json") + " --output " + path("s.csv"));
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
+// Issue 10 (found reading app/ while writing fuzz/fuzz_checkpoint and fuzz_results): a
+// checkpoint or results file of the right settings but with a wrong value is refused naming
+// it (exit 2). Before: next_step 1.5 resumed from step 1, a jump flag 7 was read as 1, and a
+// results record without "success" or a "trials" that is not a list ended in an internal
+// error (exit 1) or undefined behaviour (nlohmann's const operator[] of a missing key).
+TEST_F(Cli, TamperedCheckpointsAndResultsAreRefusedNamingTheFile) {
+  const std::string ck = path("ck.json");
+  const std::string run_args = "run --samples 4 --horizon 5 --steps 4 --checkpoint-every 2 --checkpoint ";
+  ASSERT_EQ(run(run_args + ck).status, 0);
+  std::ifstream in(ck);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? t : t.replace(at, from.size(), to);
+  };
+  write("step.json", replaced("\"next_step\":4", "\"next_step\":1.5"));
+  expect_rejected(run_args + path("step.json"), "checkpoint");
+  write("huge.json", replaced("\"next_step\":4", "\"next_step\":1e300"));
+  expect_rejected(run_args + path("huge.json"), "checkpoint");
+  write("jump.json", [&] {  // keep the length: replace the first flag
+    std::string t = text;
+    const auto at = t.find("\"true_jumps\":[") + 14;
+    return t.replace(at, 1, "7");
+  }());
+  expect_rejected(run_args + path("jump.json"), "checkpoint");
+
+  const std::string results = path("r.json");
+  const std::string compare_args = "compare --samples 4 --horizon 5 --steps 2 --results ";
+  ASSERT_EQ(run(compare_args + results).status, 0);
+  std::ifstream rin(results);
+  const std::string rtext((std::istreambuf_iterator<char>(rin)), std::istreambuf_iterator<char>());
+  const auto settings_end = rtext.find("\"trials\":");
+  ASSERT_NE(settings_end, std::string::npos) << rtext;
+  const std::string head = rtext.substr(0, settings_end);  // `{"settings": {...},`
+  write("number.json", head + "\"trials\": 5}");
+  expect_rejected(compare_args + path("number.json"), "results");
+  write("missing.json", head + "\"trials\": [{\"trial\": 0, \"controller\": \"new\"}, "
+                               "{\"trial\": 0, \"controller\": \"old\"}]}");
+  expect_rejected(compare_args + path("missing.json"), "results");
+  write("types.json", head + "\"trials\": [{\"trial\": 0, \"controller\": \"new\", \"success\": 1, "
+                             "\"running_cost\": 1, \"outcome\": \"x\"}]}");
+  expect_rejected(compare_args + path("types.json"), "results");
+}
