@@ -91,9 +91,13 @@ T typed(const json& j, const std::string& name) {
 
 void check_keys(const json& j, const std::string& where, std::initializer_list<const char*> allowed) {
   if (!j.is_object()) throw InvalidSetting(where, "must be a JSON object");
-  for (const auto& [key, _] : j.items())
+  for (const auto& item : j.items()) {
+    // Not a structured binding: clang 14 cannot capture one in a lambda (scripts/test.sh's
+    // TSan and fuzz builds use it).
+    const std::string& key = item.key();
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
       throw InvalidSetting(where + "." + key, "is not a known field");
+  }
 }
 
 }  // namespace
