@@ -33,12 +33,21 @@ if(MPPI_JUMP_SANITIZE)
   add_link_options(-fsanitize=${MPPI_JUMP_SANITIZE})
 endif()
 
+# libFuzzer targets in fuzz/ (clang): coverage instrumentation for every target of the build.
+option(MPPI_JUMP_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only)" OFF)
+if(MPPI_JUMP_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(reference)
 add_subdirectory(optimized)
 add_subdirectory(app)
 option(MPPI_JUMP_BENCHMARKS "Build the benchmarks in bench/" ON)
 if(MPPI_JUMP_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(MPPI_JUMP_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 include(CTest)

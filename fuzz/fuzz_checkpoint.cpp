@@ -1,0 +1,44 @@
+// `run --checkpoint FILE.json` when the file exists: output.cpp checkpoint_from_json, keyed by
+// the settings of the run. The settings are taken from the input's own "settings" (the only
+// ones it can be resumed with), resolved as `--config` would resolve them; inputs whose settings
+// the program would refuse are refused here too. When the rest of the episode is tiny
+// (≤ 4096 sample-steps), it is resumed and run as `run` would, in one thread.
+#include <omp.h>
+
+#include "config.hpp"
+#include "fuzz_common.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
+#include "output.hpp"
+
+using namespace mppi_jump;
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  fuzz::limit_memory();
+  omp_set_num_threads(1);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return fuzz::expecting_invalid_setting([&] {
+    auto in = fuzz::input_stream(data, size);
+    const nlohmann::json j = app::parse_json(in, "fuzz.json", "checkpoint");
+    if (!j.is_object() || !j.contains("settings")) {
+      app::checkpoint_from_json(j, app::to_json(app::default_config("cartpole")), *app::make_system("cartpole"),
+                                500, 100);
+      return;
+    }
+    const app::Config c = app::config_from_json(j["settings"]);
+    const auto system = app::make_system(c.system);
+    const MpcSettings settings = app::make_mpc_settings(c, *system);
+    app::check_memory(*system, c, false, false, false);
+    const EpisodeCheckpoint cp = app::checkpoint_from_json(j, app::to_json(c), *system, c.steps, c.horizon);
+    const double work = double(c.samples) * c.horizon * c.iterations * (c.steps - cp.next_step);
+    if (work <= 4096) {
+      try {
+        (void)optimized::run_episode(*system, settings, {}, &cp);
+      } catch (const NumericalError&) {
+        // exit 1 in the program: a documented numerical failure.
+      }
+    }
+  });
+}
