@@ -17,6 +17,11 @@ packages=(
   python3 python3-sympy  # symbolic proofs (proofs/), run with /usr/bin/python3
   python3-matplotlib python3-numpy  # reproduce: the figures, drawn from the saved CSV
   parallel               # GNU parallel: reproduce --shard across processes or ssh hosts
+  # scripts/test.sh's sanitizer stages (docs/testing.md, "Sanitizers, valgrind and fuzzing"):
+  clang                  # clang++ 14: ThreadSanitizer with libomp, libFuzzer
+  libclang-rt-14-dev     # clang's sanitizer and libFuzzer runtimes
+  libomp-14-dev          # LLVM's OpenMP runtime and its Archer tool (TSan-aware OpenMP)
+  valgrind               # memcheck of short runs
 )
 # SymPy version the golden files in proofs/golden were generated with.
 SYMPY_VERSION_PREFIX="1.11"
