@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "mppi_jump/cartpole.hpp"
@@ -400,6 +401,54 @@ nlohmann::json to_json(const Config& c) {
                       {"seed", c.seed}};
   if (!c.initial_state.empty()) j["initial_state"] = c.initial_state;
   return j;
+}
+
+// MPPI_JUMP_MEMORY_LIMIT_GIB, default 16 GiB.
+double memory_limit_gib() {
+  const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB");
+  if (!env || !*env) return 16;
+  const auto v = parse_finite_number(env);
+  if (!v || *v <= 0)
+    throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB (got " + quote_input(env) + ")");
+  return *v;
+}
+
+// The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
+// 16 GiB): the perturbations of one iteration (M·N·m doubles), the per-sample records where
+// they are kept (the reference's rollouts, or `update`'s trace: n(N+1) + (p+m+q)N doubles and N
+// flags per sample, and for the trace the JSON text, ≈ 25 bytes a number), and the episode.
+void check_memory(const System& system, const Config& c, bool records, bool trace_text,
+                  bool reference_implementation) {
+  const double M = c.samples, N = c.horizon, n = static_cast<double>(system.state_dim()),
+               m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
+               q = static_cast<double>(system.jump_dim());
+  const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
+  double iteration_bytes = 8.0 * M * N * m;
+  if (records || reference_implementation) iteration_bytes += M * per_sample_record;
+  if (trace_text) iteration_bytes += M * 25.0 * (p + q + m + 1) * N;
+  // The episode: states, controls and noise per step, and one effective sample size per iteration.
+  const double episode_bytes = 8.0 * c.steps * (n + m + p + q) + 8.0 * c.steps * static_cast<double>(c.iterations);
+  const double bytes = iteration_bytes + episode_bytes;
+  const double limit_gib = memory_limit_gib();
+  const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
+  if (gib > limit_gib) {
+    // Named after the larger part: the iteration's (samples x horizon) or the episode's.
+    char text[240];
+    std::string field = "samples";
+    if (episode_bytes > iteration_bytes) {
+      field = c.iterations > n + m + p + q ? "iterations" : "steps";
+      std::snprintf(text, sizeof text,
+                    "steps x iterations (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                    c.steps, c.iterations, gib, limit_gib);
+    } else {
+      std::snprintf(text, sizeof text,
+                    "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
+                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
+                    c.samples, c.horizon, gib, limit_gib);
+    }
+    throw InvalidSetting(field, text);
+  }
 }
 
 }  // namespace mppi_jump::app

@@ -96,6 +96,14 @@ UpdateLaw parse_law(const std::string& text);
 JumpScaling parse_jump_scaling(const std::string& text);
 ImportanceNoise parse_importance_noise(const std::string& text);
 
+// MPPI_JUMP_MEMORY_LIMIT_GIB (default 16), or InvalidSetting naming it.
+double memory_limit_gib();
+// Refuses (InvalidSetting naming samples, steps or iterations) a request whose memory is above
+// memory_limit_gib(): the perturbations of one iteration, the per-sample records where kept
+// (`records`, or the reference implementation), `update --trace`'s text, and the episode.
+void check_memory(const System& system, const Config& config, bool records, bool trace_text,
+                  bool reference_implementation);
+
 nlohmann::json to_json(const Config& config);
 
 }  // namespace mppi_jump::app

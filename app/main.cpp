@@ -136,20 +136,6 @@ unsigned long long parse_iteration(const std::string& text) {
   return v;
 }
 
-// A JSON file given for `field` (config, checkpoint, results). libstdc++'s filebuf throws on a
-// read error (e.g. a directory), so that is caught and named too.
-json read_json_file(const std::string& path, const std::string& field = "config") {
-  require_readable_file(field, path);
-  std::ifstream in(path);
-  if (!in) throw InvalidSetting(field, "cannot read '" + path + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + shorten_echoes(e.what()));
-  } catch (const std::ios_base::failure& e) {
-    throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
-  }
-}
 
 // System defaults, then the JSON file, then the flags.
 Config resolve_config(const SettingFlags& f) {
@@ -190,52 +176,6 @@ void check_implementation() {
     throw InvalidSetting("implementation", "must be reference or optimized (got " + quote_input(implementation) + ")");
 }
 
-// MPPI_JUMP_MEMORY_LIMIT_GIB, default 16 GiB.
-double memory_limit_gib() {
-  const char* env = std::getenv("MPPI_JUMP_MEMORY_LIMIT_GIB");
-  if (!env || !*env) return 16;
-  const auto v = parse_finite_number(env);
-  if (!v || *v <= 0)
-    throw InvalidSetting("MPPI_JUMP_MEMORY_LIMIT_GIB", "must be a positive number of GiB (got " + quote_input(env) + ")");
-  return *v;
-}
-
-// The memory a request needs, refused before any work above MPPI_JUMP_MEMORY_LIMIT_GIB (default
-// 16 GiB): the perturbations of one iteration (M·N·m doubles), the per-sample records where
-// they are kept (the reference's rollouts, or `update`'s trace: n(N+1) + (p+m+q)N doubles and N
-// flags per sample, and for the trace the JSON text, ≈ 25 bytes a number), and the episode.
-void check_memory(const System& system, const Config& c, bool records, bool trace_text) {
-  const double M = c.samples, N = c.horizon, n = static_cast<double>(system.state_dim()),
-               m = static_cast<double>(system.control_dim()), p = static_cast<double>(system.diffusion_dim()),
-               q = static_cast<double>(system.jump_dim());
-  const double per_sample_record = 8.0 * (n * (N + 1) + (p + m + q) * N) + N;
-  double iteration_bytes = 8.0 * M * N * m;
-  if (records || implementation == "reference") iteration_bytes += M * per_sample_record;
-  if (trace_text) iteration_bytes += M * 25.0 * (p + q + m + 1) * N;
-  // The episode: states, controls and noise per step, and one effective sample size per iteration.
-  const double episode_bytes = 8.0 * c.steps * (n + m + p + q) + 8.0 * c.steps * static_cast<double>(c.iterations);
-  const double bytes = iteration_bytes + episode_bytes;
-  const double limit_gib = memory_limit_gib();
-  const double gib = bytes / (1024.0 * 1024.0 * 1024.0);
-  if (gib > limit_gib) {
-    // Named after the larger part: the iteration's (samples x horizon) or the episode's.
-    char text[240];
-    std::string field = "samples";
-    if (episode_bytes > iteration_bytes) {
-      field = c.iterations > n + m + p + q ? "iterations" : "steps";
-      std::snprintf(text, sizeof text,
-                    "steps x iterations (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
-                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
-                    c.steps, c.iterations, gib, limit_gib);
-    } else {
-      std::snprintf(text, sizeof text,
-                    "samples x horizon (%d x %d) would need %.1f GiB, above the limit of %.1f GiB "
-                    "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
-                    c.samples, c.horizon, gib, limit_gib);
-    }
-    throw InvalidSetting(field, text);
-  }
-}
 
 EpisodeResult run_episode(const System& system, const MpcSettings& settings, const ProgressCallback& progress,
                           const EpisodeCheckpoint* resume = nullptr, const CheckpointCallback& checkpoint = {}) {
@@ -304,7 +244,7 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
-  check_memory(*system, c, false, false);
+  check_memory(*system, c, false, false, implementation == "reference");
   require_writable_output("trajectory", trajectory);
   require_writable_output("checkpoint", checkpoint_path);
   // Resume: the checkpoint holds the settings and the episode up to its next step.
@@ -349,43 +289,6 @@ int command_run(const SettingFlags& f, const std::string& trajectory, bool as_js
   return e.aborted ? 1 : 0;
 }
 
-// The doubles of an episode summary that may be non-finite (an aborted episode), written to the
-// results file as "inf", "-inf" or "nan" so that a resumed comparison reads them back.
-constexpr const char* kSummaryNumbers[] = {"running_cost", "min_effective_sample_size", "median_effective_sample_size"};
-
-json results_to_json(json record) {
-  for (auto& t : record["trials"])
-    for (const char* key : kSummaryNumbers)
-      if (t.contains(key) && t[key].is_number_float()) t[key] = finite_or_text(t[key].get<double>());
-  return record;
-}
-
-// The finished trials of a results file, each checked for what compare reads from it.
-json results_trials_from_json(const json& file, const std::string& path) {
-  if (!file.contains("trials") || !file["trials"].is_array())
-    throw InvalidSetting("results", "'" + path + "' is corrupted: 'trials' must be a list; delete it to start over");
-  json trials = file["trials"];
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    json& t = trials[i];
-    auto bad = [&](const std::string& what) {
-      return InvalidSetting("results", "'" + path + "' is corrupted: trials[" + std::to_string(i) + "] " + what +
-                                           "; delete it to start over");
-    };
-    if (!t.is_object()) throw bad("must be an object");
-    if (!t.contains("trial") || !t["trial"].is_number_integer()) throw bad("needs 'trial', an integer");
-    if (!t.contains("controller") || (t["controller"] != "new" && t["controller"] != "old"))
-      throw bad("needs 'controller', new or old");
-    if (!t.contains("success") || !t["success"].is_boolean()) throw bad("needs 'success', true or false");
-    if (!t.contains("outcome") || !t["outcome"].is_string()) throw bad("needs 'outcome', a string");
-    for (const char* key : kSummaryNumbers) {
-      if (!t.contains(key)) throw bad(std::string("needs '") + key + "', a number");
-      const auto v = number_or_text(t[key]);
-      if (!v) throw bad(std::string("needs '") + key + "', a number");
-      if (t[key].is_string()) t[key] = *v;  // "inf", "-inf", "nan"
-    }
-  }
-  return trials;
-}
 
 int command_compare(const SettingFlags& f, int trials, const std::string& results_path,
                     bool as_json, bool progress) {
@@ -395,25 +298,18 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   const auto system = make_system(base.system);
   base.controller = "new";
   make_mpc_settings(base, *system);  // validate everything before any work
-  check_memory(*system, base, false, false);
+  check_memory(*system, base, false, false, implementation == "reference");
   require_writable_output("results", results_path);
 
   // Resume: the results file holds the settings and every finished (trial, controller).
   json record = {{"format", kCompareResultsFormat}, {"settings", to_json(base)}, {"trials", json::array()}};
   std::error_code exists_error;
   if (!results_path.empty() && std::filesystem::exists(results_path, exists_error)) {
-    const json previous = read_json_file(results_path, "results");
-    require_format("results", results_path, previous, kCompareResultsFormat);
-    if (!previous.contains("settings") || previous["settings"] != record["settings"])
-      throw InvalidSetting("results", "'" + results_path + "' was made with other settings (" +
-                                          settings_difference(previous.value("settings", json()), record["settings"]) +
-                                          "); use another file or the same settings to resume");
-    record["trials"] = results_trials_from_json(previous, results_path);
+    record["trials"] = compare_trials_from_json(read_json_file(results_path, "results"), record["settings"],
+                                                results_path);
   }
-  auto finished = [&](int trial, const std::string& controller) -> const json* {
-    for (const auto& t : record["trials"])
-      if (t["trial"] == trial && t["controller"] == controller) return &t;
-    return nullptr;
+  auto finished = [&](int trial, const std::string& controller) {
+    return find_compare_trial(record["trials"], trial, controller);
   };
 
   const bool show = show_progress(progress);
@@ -441,19 +337,10 @@ int command_compare(const SettingFlags& f, int trials, const std::string& result
   }
 
   // Paired comparison over trials 0..trials−1.
-  int success_new = 0, success_old = 0, only_new = 0, only_old = 0;
-  double cost_new = 0, cost_old = 0;
-  for (int trial = 0; trial < trials; ++trial) {
-    const json& n = *finished(trial, "new");
-    const json& o = *finished(trial, "old");
-    const bool sn = n["success"], so = o["success"];
-    success_new += sn;
-    success_old += so;
-    only_new += sn && !so;
-    only_old += so && !sn;
-    cost_new += n["running_cost"].get<double>() / trials;
-    cost_old += o["running_cost"].get<double>() / trials;
-  }
+  const PairedSummary summary = paired_summary(record["trials"], trials);
+  const int success_new = summary.success_new, success_old = summary.success_old, only_new = summary.only_new,
+            only_old = summary.only_old;
+  const double cost_new = summary.mean_cost_new, cost_old = summary.mean_cost_old;
   const double p = mcnemar_p_value(only_new, only_old);
   const auto ci_new = wilson_interval(success_new, trials), ci_old = wilson_interval(success_old, trials);
   if (as_json) {
@@ -612,7 +499,7 @@ int command_update(const SettingFlags& f, const std::string& controls_path,
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   MpcSettings settings = make_mpc_settings(c, *system);
-  check_memory(*system, c, true, !trace.empty());
+  check_memory(*system, c, true, !trace.empty(), implementation == "reference");
   require_writable_output("trace", trace);
   require_writable_output("output", output);
   ControlSequence U = system->control_init().replicate(1, c.horizon);

@@ -87,6 +87,10 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
   require_readable_file("controls file", path);
   std::ifstream in(path);
   if (!in) throw InvalidSetting("controls file", "cannot read '" + path + "'");
+  return read_numeric_csv(in, path, header);
+}
+
+Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header) {
   std::string line;
   int line_number = 0;
   // Leading '#' lines are comments: the provenance line the program writes (csv_provenance).
@@ -322,6 +326,98 @@ void write_episode_csv(std::ostream& out, const System& system, const EpisodeRes
     for (Eigen::Index i = 0; i < e.true_marks.rows(); ++i) out << ',' << (t < T ? number(e.true_marks(i, t)) : "");
     out << '\n';
   }
+}
+
+// A JSON file given for `field` (config, checkpoint, results). libstdc++'s filebuf throws on a
+// read error (e.g. a directory), so that is caught and named too.
+nlohmann::json read_json_file(const std::string& path, const std::string& field) {
+  require_readable_file(field, path);
+  std::ifstream in(path);
+  if (!in) throw InvalidSetting(field, "cannot read '" + path + "'");
+  return parse_json(in, path, field);
+}
+
+nlohmann::json parse_json(std::istream& in, const std::string& path, const std::string& field) {
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidSetting(field, "'" + path + "' is not valid JSON: " + shorten_echoes(e.what()));
+  } catch (const std::ios_base::failure& e) {
+    throw InvalidSetting(field, "cannot read '" + path + "': " + e.what());
+  }
+}
+
+// The doubles of an episode summary that may be non-finite (an aborted episode), written to the
+// results file as "inf", "-inf" or "nan" so that a resumed comparison reads them back.
+constexpr const char* kSummaryNumbers[] = {"running_cost", "min_effective_sample_size", "median_effective_sample_size"};
+
+nlohmann::json results_to_json(nlohmann::json record) {
+  for (auto& t : record["trials"])
+    for (const char* key : kSummaryNumbers)
+      if (t.contains(key) && t[key].is_number_float()) t[key] = finite_or_text(t[key].get<double>());
+  return record;
+}
+
+namespace {
+// The finished trials of a results file, each checked for what compare reads from it.
+nlohmann::json results_trials_from_json(const nlohmann::json& file, const std::string& path) {
+  if (!file.contains("trials") || !file["trials"].is_array())
+    throw InvalidSetting("results", "'" + path + "' is corrupted: 'trials' must be a list; delete it to start over");
+  nlohmann::json trials = file["trials"];
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    nlohmann::json& t = trials[i];
+    auto bad = [&](const std::string& what) {
+      return InvalidSetting("results", "'" + path + "' is corrupted: trials[" + std::to_string(i) + "] " + what +
+                                           "; delete it to start over");
+    };
+    if (!t.is_object()) throw bad("must be an object");
+    if (!t.contains("trial") || !t["trial"].is_number_integer()) throw bad("needs 'trial', an integer");
+    if (!t.contains("controller") || (t["controller"] != "new" && t["controller"] != "old"))
+      throw bad("needs 'controller', new or old");
+    if (!t.contains("success") || !t["success"].is_boolean()) throw bad("needs 'success', true or false");
+    if (!t.contains("outcome") || !t["outcome"].is_string()) throw bad("needs 'outcome', a string");
+    for (const char* key : kSummaryNumbers) {
+      if (!t.contains(key)) throw bad(std::string("needs '") + key + "', a number");
+      const auto v = number_or_text(t[key]);
+      if (!v) throw bad(std::string("needs '") + key + "', a number");
+      if (t[key].is_string()) t[key] = *v;  // "inf", "-inf", "nan"
+    }
+  }
+  return trials;
+}
+}  // namespace
+
+nlohmann::json compare_trials_from_json(const nlohmann::json& previous, const nlohmann::json& settings,
+                                        const std::string& path) {
+  require_format("results", path, previous, kCompareResultsFormat);
+  if (!previous.contains("settings") || previous["settings"] != settings)
+    throw InvalidSetting("results", "'" + path + "' was made with other settings (" +
+                                        settings_difference(previous.value("settings", nlohmann::json()), settings) +
+                                        "); use another file or the same settings to resume");
+  return results_trials_from_json(previous, path);
+}
+
+const nlohmann::json* find_compare_trial(const nlohmann::json& trials, int trial, const std::string& controller) {
+  for (const auto& t : trials)
+    if (t["trial"] == trial && t["controller"] == controller) return &t;
+  return nullptr;
+}
+
+PairedSummary paired_summary(const nlohmann::json& trials, int count) {
+  PairedSummary s;
+  for (int trial = 0; trial < count; ++trial) {
+    const nlohmann::json* n = find_compare_trial(trials, trial, "new");
+    const nlohmann::json* o = find_compare_trial(trials, trial, "old");
+    if (!n || !o) throw InvalidSetting("results", "trial " + std::to_string(trial) + " is not finished for both controllers");
+    const bool sn = (*n)["success"].get<bool>(), so = (*o)["success"].get<bool>();
+    s.success_new += sn;
+    s.success_old += so;
+    s.only_new += sn && !so;
+    s.only_old += so && !sn;
+    s.mean_cost_new += (*n)["running_cost"].get<double>() / count;  // this order of summation
+    s.mean_cost_old += (*o)["running_cost"].get<double>() / count;
+  }
+  return s;
 }
 
 }  // namespace mppi_jump::app

@@ -19,6 +19,11 @@ packages=(
   parallel               # GNU parallel: reproduce --shard across processes or ssh hosts
   python3-dev pybind11-dev python3-pybind11  # the Python module mppi_jump (python/)
   python3-pytest         # its tests (tests/python)
+  # scripts/test.sh's sanitizer stages (docs/testing.md, "Sanitizers, valgrind and fuzzing"):
+  clang                  # clang++ 14: ThreadSanitizer with libomp, libFuzzer
+  libclang-rt-14-dev     # clang's sanitizer and libFuzzer runtimes
+  libomp-14-dev          # LLVM's OpenMP runtime and its Archer tool (TSan-aware OpenMP)
+  valgrind               # memcheck of short runs
 )
 # SymPy version the golden files in proofs/golden were generated with.
 SYMPY_VERSION_PREFIX="1.11"
