@@ -83,7 +83,10 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   find_package(rapidcheck REQUIRED)
   add_subdirectory(tests)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/CMakeLists.txt)
+  # Off in the sanitizer builds of scripts/test.sh, for time: the proofs check derivations
+  # (SymPy and quadratures of the paper's densities), not product code.
+  option(MPPI_JUMP_PROOFS "Build and register the proofs/ checks" ON)
+  if(MPPI_JUMP_PROOFS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/CMakeLists.txt)
     add_subdirectory(proofs)
   endif()
 endif()
