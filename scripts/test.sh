@@ -82,9 +82,8 @@ tsan() {
 # --- 4. valgrind memcheck ------------------------------------------------------------------------
 valgrind_runs() {
   [ -x build/app/mppi-jump ] || bash scripts/build.sh
-  local dir vg
-  dir=$(mktemp -d)
-  trap 'rm -rf "$dir"' RETURN
+  local dir=build/valgrind-runs vg
+  rm -rf "$dir" && mkdir -p "$dir"
   vg=(valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=definite,indirect,possible
       --errors-for-leak-kinds=definite,indirect,possible --track-origins=yes
       --suppressions=scripts/valgrind-libgomp.supp)
@@ -109,6 +108,7 @@ json.dump(ck, open(p, "w"))' "$dir/ck3.json"
   local status=0
   "${vg[@]}" build/app/mppi-jump run --config "$dir/u.csv" >/dev/null 2>&1 || status=$?
   [ "$status" -eq 2 ] || { echo "valgrind: expected exit 2 for a bad config, got $status" >&2; return 1; }
+  rm -rf "$dir"
   echo "valgrind: no errors, no leaks"
 }
 

@@ -381,9 +381,10 @@ TEST_F(Cli, ConfigFileIntegersMustBeIntegersInRange) {
 
 // Issue 10 (found reading app/ while writing fuzz/fuzz_checkpoint and fuzz_results): a
 // checkpoint or results file of the right settings but with a wrong value is refused naming
-// it (exit 2). Before: next_step 1.5 resumed from step 1, a jump flag 7 was read as 1, and a
-// results record without "success" or a "trials" that is not a list ended in an internal
-// error (exit 1) or undefined behaviour (nlohmann's const operator[] of a missing key).
+// it (exit 2). Before: a jump flag 7 was read as 1 and resumed (a fractional or huge next_step
+// was refused only by the episode's later fit check), and a results record without "success"
+// or a "trials" that is not a list ended in an internal error (exit 1) or undefined behaviour
+// (nlohmann's const operator[] of a missing key).
 TEST_F(Cli, TamperedCheckpointsAndResultsAreRefusedNamingTheFile) {
   const std::string ck = path("ck.json");
   const std::string run_args = "run --samples 4 --horizon 5 --steps 4 --checkpoint-every 2 --checkpoint ";
