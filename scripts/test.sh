@@ -47,7 +47,7 @@ normal() {
 asan() {
   bash scripts/setup.sh >/dev/null
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
-    -DMPPI_JUMP_SANITIZE=address,undefined -DMPPI_JUMP_BENCHMARKS=OFF -DMPPI_JUMP_PYTHON=OFF >/dev/null
+    -DMPPI_JUMP_SANITIZE=address,undefined -DMPPI_JUMP_BENCHMARKS=OFF -DMPPI_JUMP_PYTHON=OFF -DMPPI_JUMP_PROOFS=OFF >/dev/null
   cmake --build build-asan -j2
   # abort_on_error: a report ends the process by SIGABRT, which no test can mistake for the
   # program's own exit 1 (numerical failure) or 2 (bad input).
@@ -85,9 +85,8 @@ tsan() {
 # --- 4. valgrind memcheck ------------------------------------------------------------------------
 valgrind_runs() {
   [ -x build/app/mppi-jump ] || bash scripts/build.sh
-  local dir vg
-  dir=$(mktemp -d)
-  trap 'rm -rf "$dir"' RETURN
+  local dir=build/valgrind-runs vg
+  rm -rf "$dir" && mkdir -p "$dir"
   vg=(valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=definite,indirect,possible
       --errors-for-leak-kinds=definite,indirect,possible --track-origins=yes
       --suppressions=scripts/valgrind-libgomp.supp)
@@ -112,6 +111,7 @@ json.dump(ck, open(p, "w"))' "$dir/ck3.json"
   local status=0
   "${vg[@]}" build/app/mppi-jump run --config "$dir/u.csv" >/dev/null 2>&1 || status=$?
   [ "$status" -eq 2 ] || { echo "valgrind: expected exit 2 for a bad config, got $status" >&2; return 1; }
+  rm -rf "$dir"
   echo "valgrind: no errors, no leaks"
 }
 

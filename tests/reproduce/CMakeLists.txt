@@ -9,4 +9,6 @@ gtest_discover_tests(reproduce_tests PROPERTIES LABELS reproduce)
 add_test(NAME reproduce.pipeline
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.sh $<TARGET_FILE:mppi-jump> ${CMAKE_CURRENT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/pipeline)
-set_tests_properties(reproduce.pipeline PROPERTIES LABELS reproduce TIMEOUT 300)
+# OMP_WAIT_POLICY=passive: on a loaded machine, spinning OpenMP workers of its many short runs
+# burned most of its time (300 s timeouts at load 5; 81 s passive). It changes no number.
+set_tests_properties(reproduce.pipeline PROPERTIES LABELS reproduce TIMEOUT 900 ENVIRONMENT "OMP_WAIT_POLICY=passive")
