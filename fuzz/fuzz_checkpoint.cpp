@@ -24,14 +24,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const nlohmann::json j = app::parse_json(in, "fuzz.json", "checkpoint");
     if (!j.is_object() || !j.contains("settings")) {
       app::checkpoint_from_json(j, app::to_json(app::default_config("cartpole")), *app::make_system("cartpole"),
-                                500, 100);
+                                500, 100, 1, "fuzz.json");
       return;
     }
     const app::Config c = app::config_from_json(j["settings"]);
     const auto system = app::make_system(c.system);
     const MpcSettings settings = app::make_mpc_settings(c, *system);
     app::check_memory(*system, c, false, false, false);
-    const EpisodeCheckpoint cp = app::checkpoint_from_json(j, app::to_json(c), *system, c.steps, c.horizon);
+    const EpisodeCheckpoint cp = app::checkpoint_from_json(j, app::to_json(c), *system, c.steps, c.horizon, c.iterations,
+                                                           "fuzz.json");
     const double work = double(c.samples) * c.horizon * c.iterations * (c.steps - cp.next_step);
     if (work <= 4096) {
       try {
