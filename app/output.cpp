@@ -236,14 +236,21 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
           {"effective_sample_sizes", sizes}};
 }
 
+// A file to resume from (checkpoint, results): this version's format and the same settings, or
+// InvalidSetting naming `field` with the settings that differ.
+void require_resumable(const std::string& field, const std::string& path, const nlohmann::json& j,
+                       const char* format, const nlohmann::json& settings) {
+  require_format(field, path, j, format);
+  if (!j.contains("settings") || j["settings"] != settings)
+    throw InvalidSetting(field, "'" + path + "' was made with other settings (" +
+                                    settings_difference(j.value("settings", nlohmann::json()), settings) +
+                                    "); use another file or the same settings to resume");
+}
+
 EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::json& settings,
                                        const System& system, int steps, int horizon, int iterations,
                                        const std::string& path) {
-  require_format("checkpoint", path, j, kCheckpointFormat);
-  if (!j.contains("settings") || j["settings"] != settings)
-    throw InvalidSetting("checkpoint", "'" + path + "' was written with other settings (" +
-                                           settings_difference(j.value("settings", nlohmann::json()), settings) +
-                                           "); use another file or the same settings");
+  require_resumable("checkpoint", path, j, kCheckpointFormat, settings);
   auto corrupted = [&](const std::string& what) {
     return InvalidSetting("checkpoint", "'" + path + "' is corrupted: " + what + "; delete it to start over");
   };
@@ -389,11 +396,7 @@ nlohmann::json results_trials_from_json(const nlohmann::json& file, const std::s
 
 nlohmann::json compare_trials_from_json(const nlohmann::json& previous, const nlohmann::json& settings,
                                         const std::string& path) {
-  require_format("results", path, previous, kCompareResultsFormat);
-  if (!previous.contains("settings") || previous["settings"] != settings)
-    throw InvalidSetting("results", "'" + path + "' was made with other settings (" +
-                                        settings_difference(previous.value("settings", nlohmann::json()), settings) +
-                                        "); use another file or the same settings to resume");
+  require_resumable("results", path, previous, kCompareResultsFormat, settings);
   return results_trials_from_json(previous, path);
 }
 

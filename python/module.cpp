@@ -173,9 +173,10 @@ py::array_t<double> per_sample(std::size_t samples, Eigen::Index steps, Eigen::I
   return a;
 }
 
-py::dict settings_dict(const app::Config& c) {
-  return py::module_::import("json").attr("loads")(app::to_json(c).dump());
-}
+// JSON to Python objects (dict, list, float, ...), through Python's own json module.
+py::object to_python(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+py::dict settings_dict(const app::Config& c) { return to_python(app::to_json(c)); }
 
 // mppi-jump update: one iteration of Algorithm 1 (sampling, Eq. 36 or 49, limits).
 py::dict update(const std::string& settings, const System* user_system, std::optional<Matrix> controls,
@@ -372,10 +373,10 @@ optionally control_lower/upper/init and noise_channels_constant. Slow: every cal
   m.def("run", &python::run, py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"));
   m.def("sample", &python::sample, py::arg("settings"), py::arg("system"), py::arg("iteration"), py::arg("stream"));
   m.def("default_settings", [](const std::string& system) {
-    return py::module_::import("json").attr("loads")(app::to_json(app::default_config(system)).dump());
+    return python::to_python(app::to_json(app::default_config(system)));
   });
   m.def("wilson_interval", &app::wilson_interval);
   m.def("mcnemar_p_value", &app::mcnemar_p_value);
   m.def("median", &app::median);
-  m.def("provenance", [] { return py::module_::import("json").attr("loads")(app::provenance().dump()); });
+  m.def("provenance", [] { return python::to_python(app::provenance()); });
 }
