@@ -383,6 +383,16 @@ reference::Sampler controller_sampler(const MpcSettings& settings, const System&
   return reference::make_sampler(system, s);
 }
 
+NoiseStream noise_stream(const Config& c, const MpcSettings& settings, const System& system,
+                         const std::string& stream) {
+  if (stream == "sampling")
+    return {controller_sampler(settings, system).noise, c.samples, c.horizon,
+            settings.controller == Controller::jump_aware};
+  // The trial is not part of the source: it is the key's iteration field when drawing.
+  if (stream == "true") return {reference::true_noise_source(system, settings.true_noise, c.dt), 1, c.steps, true};
+  throw InvalidSetting("stream", "must be sampling or true (got " + quote_input(stream) + ")");
+}
+
 nlohmann::json to_json(const Config& c) {
   auto cov = [](const CovarianceSpec& s) -> nlohmann::json {
     if (!s.full.empty()) return s.full;

@@ -91,6 +91,19 @@ MpcSettings make_mpc_settings(const Config& config, const System& system, std::u
 Vector start_state(const MpcSettings& settings, const System& system);
 reference::Sampler controller_sampler(const MpcSettings& settings, const System& system);
 
+// What `sample` draws, keyed (iteration, sample, step): stream "sampling" is one iteration of the
+// configured controller (c·Σ_D, jumps for new only; samples × horizon), stream "true" the true
+// system over an episode (Σ_D, ν, Σ_J; 1 × steps; the key's iteration field is the trial), as
+// run_episode draws it. Any other stream is an InvalidSetting naming "stream". The program and
+// the Python module share it.
+struct NoiseStream {
+  NoiseSource source;
+  int samples = 0, steps = 0;
+  bool jumps = false;  // whether this stream samples jumps at all
+};
+NoiseStream noise_stream(const Config& config, const MpcSettings& settings, const System& system,
+                         const std::string& stream);
+
 Controller parse_controller(const std::string& text);
 UpdateLaw parse_law(const std::string& text);
 JumpScaling parse_jump_scaling(const std::string& text);

@@ -427,28 +427,16 @@ int command_simulate(const SettingFlags& f, const std::string& controls_path, co
 
 int command_sample(const SettingFlags& f, const std::string& iteration_text, const std::string& stream,
                    const std::string& output) {
-  if (stream != "sampling" && stream != "true")
+  if (stream != "sampling" && stream != "true")  // before the settings: the battery's order
     throw InvalidSetting("stream", "must be sampling or true (got " + quote_input(stream) + ")");
   const unsigned long long iteration = parse_iteration(iteration_text);
   require_output_named("output", output);
   const Config c = resolve_config(f);
   const auto system = make_system(c.system);
   const MpcSettings settings = make_mpc_settings(c, *system);
-  SamplerSettings s = settings.sampler;
-  s.sample_jumps = settings.controller == Controller::jump_aware;
-  reference::Sampler sampler = reference::make_sampler(*system, s);
-  if (stream == "true") {
-    // The true system's streams: c = 1, always jumping at ν; key iteration = trial, sample 0,
-    // one row per time step of the episode.
-    TrueNoiseSettings world = settings.true_noise;
-    world.trial = iteration;
-    sampler.noise = reference::true_noise_source(*system, world, c.dt);
-    s.samples = 1;
-    s.horizon = c.steps;
-    s.sample_jumps = true;
-  }
+  const NoiseStream s = noise_stream(c, settings, *system, stream);
   // The CSV (about 25 bytes a number) is bounded like memory: refused before it fills a disk.
-  const double rows = static_cast<double>(s.samples) * s.horizon;
+  const double rows = static_cast<double>(s.samples) * s.steps;
   const double gib = rows * 25.0 * static_cast<double>(3 + system->diffusion_dim() + system->jump_dim()) /
                      (1024.0 * 1024.0 * 1024.0);
   const double limit_gib = memory_limit_gib();
@@ -457,7 +445,7 @@ int command_sample(const SettingFlags& f, const std::string& iteration_text, con
     std::snprintf(text, sizeof text,
                   "%s (%d x %d rows) would write %.1f GiB of CSV, above the limit of %.1f GiB "
                   "(MPPI_JUMP_MEMORY_LIMIT_GIB raises it)",
-                  stream == "true" ? "steps" : "samples x horizon", s.samples, s.horizon, gib, limit_gib);
+                  stream == "true" ? "steps" : "samples x horizon", s.samples, s.steps, gib, limit_gib);
     throw InvalidSetting(stream == "true" ? "steps" : "samples", text);
   }
   write_file_atomically(output, [&](std::ostream& out) {
@@ -468,8 +456,8 @@ int command_sample(const SettingFlags& f, const std::string& iteration_text, con
     for (Eigen::Index i = 0; i < system->jump_dim(); ++i) out << ",mark" << i;
     out << '\n';
     for (int m = 0; m < s.samples; ++m)
-      for (int i = 0; i < s.horizon; ++i) {
-        const StepNoise n = reference::draw_step_noise(sampler.noise, iteration, m, i);
+      for (int i = 0; i < s.steps; ++i) {
+        const StepNoise n = reference::draw_step_noise(s.source, iteration, m, i);
         out << m << ',' << i;
         for (Eigen::Index k = 0; k < n.diffusion.size(); ++k) out << ',' << n.diffusion[k];
         out << ',' << int(n.jump);
@@ -478,8 +466,8 @@ int command_sample(const SettingFlags& f, const std::string& iteration_text, con
       }
   });
   std::printf("wrote %d sample(s) x %d steps of the %s noise (seed %llu, iteration %llu, %s, jumps %s) to %s\n",
-              s.samples, s.horizon, stream.c_str(), c.seed, iteration,
-              stream == "true" ? "Sigma_D" : "c*Sigma_D", s.sample_jumps ? "on" : "off", output.c_str());
+              s.samples, s.steps, stream.c_str(), c.seed, iteration,
+              stream == "true" ? "Sigma_D" : "c*Sigma_D", s.jumps ? "on" : "off", output.c_str());
   return 0;
 }
 

@@ -279,21 +279,13 @@ py::dict run(const std::string& settings, const System* user_system, std::uint64
 // system's noise of trial `iteration` over the episode (stream "true").
 py::dict sample(const std::string& settings, const System* user_system, std::uint64_t iteration,
                 const std::string& stream) {
-  if (stream != "sampling" && stream != "true")
-    throw InvalidSetting("stream", "must be sampling or true (got '" + stream + "')");
   Resolved r = resolve(settings, user_system);
   const app::Config& c = r.config;
   const System& system = *r.system;
   const MpcSettings s = app::make_mpc_settings(c, system);
-  NoiseSource source = app::controller_sampler(s, system).noise;
-  int samples = c.samples, steps = c.horizon;
-  if (stream == "true") {
-    TrueNoiseSettings world = s.true_noise;
-    world.trial = iteration;
-    source = reference::true_noise_source(system, world, c.dt);
-    samples = 1;
-    steps = c.steps;
-  }
+  const app::NoiseStream plan = app::noise_stream(c, s, system, stream);
+  const NoiseSource& source = plan.source;
+  const int samples = plan.samples, steps = plan.steps;
   const Eigen::Index p = system.diffusion_dim(), q = system.jump_dim();
   py::array_t<double> eps({samples, steps, static_cast<int>(p)}), marks({samples, steps, static_cast<int>(q)});
   py::array_t<std::int8_t> jumps({samples, steps});
