@@ -86,6 +86,59 @@ grep -q "2 trials per row" "$work/grown/table1/report.md" || fail "a 2-trial rep
 "$bin" reproduce table1 --experiment "$t1" --out "$work/grown" --no-figures 2>/dev/null
 same "$work/one" "$work/grown"
 
+# 5c. Planted outcomes: Table II's trials.jsonl rewritten so that, in row 0, new succeeds in
+#     trials 0 and 2 and old only in trial 1. The report is then rebuilt from the records alone
+#     (nothing is rerun): successes 2 and 1, McNemar pairs b = 2 (only new), c = 1 (only old),
+#     p = 2·P(X ≤ 1 | 3, ½) = 1. A report that paired trial t with another trial, or read the
+#     wrong controller's records, says otherwise; check_report.py recomputes the rest.
+mkdir -p "$work/planted" && cp -r "$work/one/table2" "$work/planted/"
+rm "$work/planted/table2/report.md" "$work/planted/table2/summary.json"
+/usr/bin/python3 - "$work/planted/table2/trials.jsonl" <<'PY'
+import json, sys
+path = sys.argv[1]
+plan = {'new': [True, False, True], 'old': [False, True, False]}
+out = []
+for line in open(path):
+    r = json.loads(line)
+    if r.get('phase') == 'table' and r['row'] == 0 and r['controller'] in plan:
+        r['success'] = plan[r['controller']][r['trial']]
+    out.append(json.dumps(r, sort_keys=True, separators=(',', ':')))
+open(path, 'w').write('\n'.join(out) + '\n')
+PY
+"$bin" reproduce table2 --experiment "$t2" --out "$work/planted" --no-figures 2>/dev/null
+/usr/bin/python3 - "$work/planted/table2/summary.json" <<'PY'
+import json, sys
+row = json.load(open(sys.argv[1]))['rows'][0]['controllers']
+got = (row['new']['successes'], row['old']['successes'], row['new']['mcnemar_vs_old'])
+want = (2, 1, {'b': 2, 'c': 1, 'p': 1.0})
+if got != want: sys.exit(f'FAIL: planted outcomes: got {got}, want {want}')
+PY
+/usr/bin/python3 "$src/check_report.py" "$work/planted"
+
+# 5d. Trial t of a reproduce row is trial t of `compare` with the same settings (both derive
+#     trial t's noise from (seed, t) through the same layer), and the trials of a row differ:
+#     a reproduce that ran every trial as trial 0 would record one episode three times.
+/usr/bin/python3 - "$bin" "$work/one/table2" "$t2" <<'PY'
+import json, subprocess, sys
+binary, folder, experiment = sys.argv[1:]
+e = json.load(open(experiment))
+summary = json.load(open(folder + '/summary.json'))
+settings = dict(system=e['system'], seed=e['seed'], **e['settings'], **summary['candidate'], **e['rows'][0]['settings'])
+open(folder + '/../compare-settings.json', 'w').write(json.dumps(settings))
+out = json.loads(subprocess.run([binary, 'compare', '--config', folder + '/../compare-settings.json', '--trials', '3',
+                                 '--json'], capture_output=True, text=True, check=True).stdout)
+compare = {(r['trial'], r['controller']): r for r in out['episodes']}
+records = {(r['trial'], r['controller']): r for r in map(json.loads, open(folder + '/trials.jsonl'))
+           if r.get('phase') == 'table' and r['row'] == 0}
+for key, c in compare.items():
+    r = records[key]
+    if (r['running_cost'], r['final_state']) != (c['running_cost'], c['final_state']):
+        sys.exit(f'FAIL: reproduce row 0 {key} is not compare\'s: {r["running_cost"]} vs {c["running_cost"]}')
+for controller in ('new', 'old'):
+    costs = [records[(t, controller)]['running_cost'] for t in range(3)]
+    if len(set(costs)) != 3: sys.exit(f'FAIL: the trials of row 0 ({controller}) are not distinct: {costs}')
+PY
+
 # 6. Three shards run by GNU parallel, then merged: the same bytes as one process.
 parallel --will-cite --halt now,fail=1 -j2 \
   "$bin" reproduce table1 --experiment {2} --out "$work/shard{1}" --shard {1}/3 --no-figures \

@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -498,4 +501,160 @@ TEST_F(Cli, TamperedCheckpointsAndResultsAreRefusedNamingTheFile) {
   write("types.json", head + "\"trials\": [{\"trial\": 0, \"controller\": \"new\", \"success\": 1, "
                              "\"running_cost\": 1, \"outcome\": \"x\"}]}");
   expect_rejected(compare_args + path("types.json"), "results");
+}
+
+// What `compare` prints is the statistics of the episodes it holds, for the right controller:
+// a results file written with chosen outcomes and costs (10 trials; new succeeds in 8, old in 4;
+// only new in trials 0–4, only old in trial 8) makes compare compute everything from the file.
+// Expected values are the published ones (Wilson 95 % for 8/10 and 4/10; exact McNemar with
+// 5 against 1 discordant pairs: 2·(1 + 6)/2⁶), not the program's functions.
+TEST_F(Cli, CompareStatisticsAreThoseOfItsEpisodes) {
+  const std::string flags = "compare --samples 4 --horizon 5 --steps 2 --results ";
+  ASSERT_EQ(run(flags + path("seed.json") + " --trials 1").status, 0);
+  std::ifstream in(path("seed.json"));
+  nlohmann::json file = nlohmann::json::parse(in);
+  const int new_success[10] = {1, 1, 1, 1, 1, 1, 1, 0, 0, 1};
+  const int old_success[10] = {0, 0, 0, 0, 0, 1, 1, 0, 1, 1};
+  file["trials"] = nlohmann::json::array();
+  double mean_new = 0, mean_old = 0;
+  for (int t = 0; t < 10; ++t) {
+    for (const char* controller : {"old", "new"}) {  // stored old first: the order must not matter
+      const bool is_new = std::string(controller) == "new";
+      const double cost = is_new ? t + 0.5 : 10.0 * t + 0.25;
+      (is_new ? mean_new : mean_old) += cost / 10;
+      file["trials"].push_back({{"trial", t}, {"controller", controller},
+                                {"success", bool(is_new ? new_success[t] : old_success[t])},
+                                {"outcome", "planted"}, {"running_cost", cost},
+                                {"min_effective_sample_size", 1.0}, {"median_effective_sample_size", 2.0}});
+    }
+  }
+  write("planted.json", file.dump());
+  const Result r = run(flags + path("planted.json") + " --trials 10 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json out = nlohmann::json::parse(r.output);
+  EXPECT_EQ(out["trials"], 10);
+  EXPECT_EQ(out["new"]["successes"], 8);
+  EXPECT_EQ(out["old"]["successes"], 4);
+  EXPECT_EQ(out["only_new_succeeded"], 5);
+  EXPECT_EQ(out["only_old_succeeded"], 1);
+  EXPECT_DOUBLE_EQ(out["mcnemar_exact_p"].get<double>(), 0.21875);
+  EXPECT_NEAR(out["new"]["wilson95"][0].get<double>(), 0.49016, 5e-6);
+  EXPECT_NEAR(out["new"]["wilson95"][1].get<double>(), 0.94332, 5e-6);
+  EXPECT_NEAR(out["old"]["wilson95"][0].get<double>(), 0.16818, 5e-6);
+  EXPECT_NEAR(out["old"]["wilson95"][1].get<double>(), 0.68733, 5e-6);
+  EXPECT_NEAR(out["new"]["mean_running_cost"].get<double>(), 5.0, 1e-12);
+  EXPECT_NEAR(out["old"]["mean_running_cost"].get<double>(), 45.25, 1e-12);
+  EXPECT_NEAR(mean_new, 5.0, 1e-12);
+  EXPECT_NEAR(mean_old, 45.25, 1e-12);
+  // The printed table says the same.
+  const Result text = run(flags + path("planted.json") + " --trials 10");
+  ASSERT_EQ(text.status, 0) << text.output;
+  EXPECT_NE(text.output.find("  8/10         [0.49, 0.94]       5\n"), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("  4/10         [0.17, 0.69]       45.25\n"), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("only new 5, only old 1; exact McNemar p = 0.219"), std::string::npos) << text.output;
+  // The first five trials only: 5 discordant pairs all for new, p = 2/2⁵ = 0.0625; old 0/5.
+  const nlohmann::json five = nlohmann::json::parse(run(flags + path("planted.json") + " --trials 5 --json").output);
+  EXPECT_EQ(five["only_new_succeeded"], 5);
+  EXPECT_EQ(five["only_old_succeeded"], 0);
+  EXPECT_DOUBLE_EQ(five["mcnemar_exact_p"].get<double>(), 0.0625);
+  EXPECT_EQ(five["old"]["wilson95"][0].get<double>(), 0.0);
+  EXPECT_NEAR(five["old"]["wilson95"][1].get<double>(), 0.43448, 5e-6);
+}
+
+// Every trial of `compare` faces its own disturbances and samples, and trial 0 is `run`'s
+// episode (trial 0 uses the seed as given): a compare that ran every trial as trial 0 would
+// print one episode K times. Both controllers are checked, and new against old per trial.
+TEST_F(Cli, CompareRunsEachTrialOnItsOwnNoise) {
+  const std::string flags = " --samples 8 --horizon 6 --steps 12 --nu 5 --seed 77 --json";
+  const Result r = run("compare --trials 3" + flags);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json out = nlohmann::json::parse(r.output);
+  std::map<std::pair<int, std::string>, nlohmann::json> episode;
+  for (const auto& e : out["episodes"]) episode[{e["trial"].get<int>(), e["controller"].get<std::string>()}] = e;
+  ASSERT_EQ(episode.size(), 6u);
+  const auto of = [&](int trial, const std::string& controller) -> const nlohmann::json& {
+    return episode.at(std::make_pair(trial, controller));
+  };
+  for (const std::string controller : {"new", "old"}) {
+    SCOPED_TRACE(controller);
+    const nlohmann::json single = nlohmann::json::parse(run("run --controller " + controller + flags).output);
+    EXPECT_EQ(of(0, controller)["final_state"], single["final_state"]);
+    EXPECT_EQ(of(0, controller)["running_cost"], single["running_cost"]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = a + 1; b < 3; ++b) EXPECT_NE(of(a, controller)["final_state"], of(b, controller)["final_state"]);
+  }
+  for (int t = 0; t < 3; ++t) EXPECT_NE(of(t, "new")["final_state"], of(t, "old")["final_state"]);
+}
+
+// `update` end to end, recomputed from its own trace with the laws written here: the sg law
+// (Eq. 49) moves U by αᵏ Σ w δu with αᵏ = α₀/(1 + k/k₀)^γ at the --iteration k and weights
+// from S; the is law (Eq. 36) by Σ w δu with weights from S̃; both clamped to |F| ≤ 5. The
+// configured initial state is the one used; the old controller's samples never jump, the new
+// one's do (ν Δt = 0.2 per step).
+TEST_F(Cli, UpdateIsTheLawRecomputedFromItsTrace) {
+  for (const std::string law : {"sg", "is"})
+    for (const std::string controller : {"old", "new"}) {
+      SCOPED_TRACE(law + " " + controller);
+      const std::string trace = path("trace-" + law + controller + ".json");
+      const Result r = run("update --law " + law + " --controller " + controller +
+                           " --samples 16 --horizon 5 --lambda 1.5 --nu 10 --iteration 6 --alpha 0.8 --alpha-decay 0.5"
+                           " --alpha-offset 2 --initial-state 0.1,0.2,0.3,0.4 --trace " + trace);
+      ASSERT_EQ(r.status, 0) << r.output;
+      std::ifstream in(trace);
+      const nlohmann::json t = nlohmann::json::parse(in);
+      EXPECT_EQ(t["initial_state"], nlohmann::json({0.1, 0.2, 0.3, 0.4}));
+      const double alpha = law == "sg" ? 0.8 / std::sqrt(1.0 + 6.0 / 2.0) : 1.0;  // 0.4 for sg
+      const auto& samples = t["samples"];
+      ASSERT_EQ(samples.size(), 16u);
+      const char* cost = law == "sg" ? "state_cost" : "importance_cost";
+      double min_cost = INFINITY;
+      for (const auto& s : samples) min_cost = std::min(min_cost, s[cost].get<double>());
+      std::vector<double> w;
+      double sum = 0;
+      int jumps = 0;
+      for (const auto& s : samples) {
+        w.push_back(std::exp(-(s[cost].get<double>() - min_cost) / 1.5));
+        sum += w.back();
+        for (int j : s["jumps"]) jumps += j;
+      }
+      for (std::size_t m = 0; m < w.size(); ++m) EXPECT_NEAR(samples[m]["weight"].get<double>(), w[m] / sum, 1e-12);
+      if (controller == "old") EXPECT_EQ(jumps, 0); else EXPECT_GT(jumps, 0);
+      for (int j = 0; j < 5; ++j) {
+        double step = 0;
+        for (std::size_t m = 0; m < w.size(); ++m) step += w[m] / sum * samples[m]["perturbation"][j][0].get<double>();
+        const double expected = std::clamp(t["controls_before"][j][0].get<double>() + alpha * step, -5.0, 5.0);
+        EXPECT_NEAR(t["controls_after"][j][0].get<double>(), expected, 1e-12) << "step " << j;
+      }
+    }
+}
+
+// `simulate` steps the true system with the same streams as `run` and `sample --stream true`
+// (key: trial 0, sample 0, step t): its noise columns equal sample's, row for row.
+TEST_F(Cli, SimulateUsesTheTrueSystemsStreams) {
+  const std::string common = " --nu 10 --seed 5 --sigma-j 3";  // simulate: one step per row
+  std::string controls = "u0\n";
+  for (int t = 0; t < 30; ++t) controls += std::to_string(0.1 * (t % 7) - 0.3) + "\n";
+  write("controls.csv", controls);
+  ASSERT_EQ(run("simulate --controls " + path("controls.csv") + common + " --output " + path("sim.csv")).status, 0);
+  ASSERT_EQ(run("sample --stream true --steps 30" + common + " --output " + path("true.csv")).status, 0);
+  std::ifstream a(path("sim.csv")), b(path("true.csv"));
+  std::string line_a, line_b;
+  for (int header = 0; header < 2; ++header) std::getline(a, line_a), std::getline(b, line_b);
+  auto field = [](const std::string& line, int k) {
+    std::stringstream ss(line);
+    std::string item;
+    for (int i = 0; i <= k; ++i) std::getline(ss, item, ',');
+    return std::stod(item);
+  };
+  int rows = 0, jumps = 0;
+  while (std::getline(b, line_b) && std::getline(a, line_a)) {
+    EXPECT_NEAR(field(line_a, 5), 0.1 * (rows % 7) - 0.3, 1e-9) << rows;  // the control applied
+    EXPECT_NEAR(field(line_a, 6), field(line_b, 2), 1e-12 * (1 + std::abs(field(line_b, 2)))) << rows;
+    EXPECT_EQ(field(line_a, 7), field(line_b, 3)) << rows;
+    EXPECT_NEAR(field(line_a, 8), field(line_b, 4), 1e-12 * (1 + std::abs(field(line_b, 4)))) << rows;
+    jumps += static_cast<int>(field(line_b, 3));
+    ++rows;
+  }
+  EXPECT_EQ(rows, 30);
+  EXPECT_GT(jumps, 0);
 }

@@ -1,6 +1,9 @@
 // Rollouts, the warm start and the closed loop of Algorithm 1.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <limits>
 #include <cmath>
 #include <numbers>
 
@@ -8,6 +11,7 @@
 #include "mppi_jump/dynamics.hpp"
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/mpc.hpp"
+#include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
 
 using namespace mppi_jump;
@@ -355,6 +359,7 @@ TEST(RunEpisode, EachIterationReceivesWhatAlgorithm1Says) {
     for (std::size_t i = 0; i < calls.size(); ++i) {
       const int t = static_cast<int>(i) / 2, it = static_cast<int>(i) % 2;
       SCOPED_TRACE("step " + std::to_string(t) + ", iteration " + std::to_string(it));
+      EXPECT_EQ(calls[i].k, i);  // k = t·I + it: distinct across steps and iterations
       // The old controller never samples a jump; the new one at ν Δt; both with L = √(c Σ_D).
       EXPECT_EQ(calls[i].jump_probability, controller == Controller::jump_aware ? 5.0 * dt : 0.0);
       EXPECT_DOUBLE_EQ(calls[i].diffusion_scale, std::sqrt(2.5 * 0.5));
@@ -387,5 +392,228 @@ TEST(RunEpisode, EachIterationReceivesWhatAlgorithm1Says) {
       cost += (cp.state_cost(e.states.col(t)) + 0.5 * e.controls(0, t) * (2.0 / 0.5) * e.controls(0, t)) * dt;
     cost += cp.terminal_cost(e.states.col(5));
     EXPECT_NEAR(e.running_cost, cost, 1e-12 * cost);
+  }
+}
+
+namespace {
+
+// A second, plain implementation of Algorithm 1's closed loop, written from the paper in the
+// test and sharing nothing with run_episode_with but the primitives it calls (the iteration,
+// the step noise, the Euler–Maruyama–jump step; each checked on its own elsewhere). The warm
+// start, k = t·I + it, αᵏ, the controller's jump flag, the world's streams keyed (trial, 0, t)
+// with its own Σ_D, ν and Σ_J, and the running cost are all restated here. Diagonal
+// covariances, so that √ of the diagonal is exactly their Cholesky factor.
+struct PlainEpisode {
+  Matrix states, controls;
+  double running_cost = 0;
+  std::vector<double> effective_sample_sizes;
+  double min_effective_sample_size = 0;
+  long long nonfinite_samples = 0;  // NaN or −inf, counted from the samples' own costs
+};
+
+PlainEpisode plain_algorithm1(const System& system, const MpcSettings& s) {
+  SamplerSettings sampling = s.sampler;
+  sampling.sample_jumps = s.controller == Controller::jump_aware;  // old MPPI never samples a jump
+  const Sampler sampler = make_sampler(system, sampling);
+  NoiseSource world;  // the true system: Σ_D (never c·Σ_D), ν, Σ_J as configured
+  world.seed = s.true_noise.seed;
+  world.stream = Stream::true_system;
+  world.diffusion_cholesky = Matrix(s.true_noise.sigma_d.diagonal().cwiseSqrt().asDiagonal());
+  world.mark_cholesky = Matrix(s.true_noise.sigma_j.diagonal().cwiseSqrt().asDiagonal());
+  world.jump_probability = s.true_noise.jump_rate * s.sampler.dt;
+  const double dt = s.sampler.dt;
+  const int N = s.sampler.horizon, I = s.iterations_per_step;
+  // R = λ Σ_D⁻¹ (these systems' noise enters through the controls: K = identity).
+  const Matrix R = s.sampler.lambda * Matrix(s.sampler.sigma_d.diagonal().cwiseInverse().asDiagonal());
+
+  PlainEpisode e;
+  Vector x = system.default_initial_state();
+  ControlSequence U = system.control_init().replicate(1, N);
+  e.states.resize(system.state_dim(), s.steps + 1);
+  e.controls.resize(system.control_dim(), s.steps);
+  e.states.col(0) = x;
+  for (int t = 0; t < s.steps; ++t) {
+    for (int it = 0; it < I; ++it) {
+      const std::uint64_t k = static_cast<std::uint64_t>(t * I + it);
+      const double alpha = s.step_size.initial /
+                           std::pow(1.0 + static_cast<double>(k) / s.step_size.decay_offset, s.step_size.decay_exponent);
+      IterationResult r = optimize_control_sequence(system, sampler, s.law, alpha, x, U, k);
+      U = r.controls;
+      e.effective_sample_sizes.push_back(r.weights.diagnostics.effective_sample_size);
+      for (const SampleRollout& sample : r.samples) {  // NaN or −inf (+inf is a legitimate weight 0)
+        const double cost = s.law == UpdateLaw::importance_sampling ? sample.importance_cost : sample.state_cost;
+        e.nonfinite_samples += std::isnan(cost) || cost == -std::numeric_limits<double>::infinity();
+      }
+    }
+    const Vector u = U.col(0);
+    e.running_cost += (system.state_cost(x) + 0.5 * u.dot(R * u)) * dt;
+    const StepNoise noise = draw_step_noise(world, s.true_noise.trial, 0, static_cast<std::uint64_t>(t));
+    x = euler_maruyama_jump_step(system, x, u, noise, dt, s.true_noise.jump_scaling);
+    e.controls.col(t) = u;
+    e.states.col(t + 1) = x;
+    for (int j = 0; j + 1 < N; ++j) U.col(j) = U.col(j + 1);  // "u_i = u_{i+1}"
+    U.col(N - 1) = system.control_init();                      // "u_{N-1} = u_init"
+  }
+  e.running_cost += system.terminal_cost(x);
+  e.min_effective_sample_size =
+      *std::min_element(e.effective_sample_sizes.begin(), e.effective_sample_sizes.end());
+  return e;
+}
+
+}  // namespace
+
+// The closed loop against the plain replay above, bit for bit, for both controllers, both laws,
+// one and three iterations per step, both jump scalings and a trial other than 0. It guards the
+// same wiring as EachIterationReceivesWhatAlgorithm1Says with a different oracle: that test
+// watches the calls, this one recomputes the whole episode.
+TEST(RunEpisode, EqualsAPlainReplayOfAlgorithm1) {
+  const CartPole cp;
+  int cases = 0;
+  for (Controller controller : {Controller::jump_aware, Controller::gaussian_only})
+    for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient})
+      for (int iterations : {1, 3}) {
+        MpcSettings s = cartpole_mpc(6);
+        s.controller = controller;
+        s.law = law;
+        s.iterations_per_step = iterations;
+        s.step_size = {0.7, 0.6, 3.0};
+        s.sampler.exploration = 1.7;
+        s.sampler.jump_scaling = s.true_noise.jump_scaling = iterations == 1 ? JumpScaling::sde : JumpScaling::algorithm1;
+        s.true_noise.sigma_d = Matrix::Constant(1, 1, 0.35);
+        s.true_noise.sigma_j = Matrix::Constant(1, 1, 3.0);
+        s.true_noise.jump_rate = 15.0;  // jumps at 0.3 per step: the episode has some
+        s.true_noise.trial = 7;
+        SCOPED_TRACE(std::string(controller == Controller::jump_aware ? "new" : "old") +
+                     (law == UpdateLaw::importance_sampling ? " is" : " sg") + ", iterations " + std::to_string(iterations));
+        const EpisodeResult e = run_episode(cp, s);
+        const PlainEpisode plain = plain_algorithm1(cp, s);
+        EXPECT_EQ(e.states, plain.states);
+        EXPECT_EQ(e.controls, plain.controls);
+        EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
+        EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
+  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
+  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
+  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+        ++cases;
+      }
+  EXPECT_EQ(cases, 8);
+}
+
+// The same replay for the quadrotor: four controls, a diagonal Σ_D with unequal entries (which
+// one scales which control shows), the world's jumps with their own Σ_J.
+TEST(RunEpisode, QuadrotorEqualsAPlainReplayOfAlgorithm1) {
+  const Quadrotor quad;
+  MpcSettings s;
+  s.sampler.samples = 24;
+  s.sampler.horizon = 8;
+  s.sampler.dt = 0.01;
+  s.sampler.lambda = 3.0;
+  s.sampler.exploration = 1.3;
+  s.sampler.sigma_d = Vector::Map(std::array<double, 4>{0.04, 0.02, 0.03, 0.25}.data(), 4).asDiagonal();
+  s.sampler.jump_rate = 20.0;
+  s.sampler.sigma_j = Matrix::Identity(4, 4) * 5.0;
+  s.sampler.seed = 5;
+  s.iterations_per_step = 2;
+  s.steps = 5;
+  s.true_noise.sigma_d = s.sampler.sigma_d;
+  s.true_noise.sigma_j = Vector::Map(std::array<double, 4>{9.0, 2.0, 4.0, 6.0}.data(), 4).asDiagonal();
+  s.true_noise.jump_rate = 30.0;
+  s.true_noise.seed = 17;
+  s.true_noise.trial = 2;
+  for (Controller controller : {Controller::jump_aware, Controller::gaussian_only}) {
+    s.controller = controller;
+    const EpisodeResult e = run_episode(quad, s);
+    const PlainEpisode plain = plain_algorithm1(quad, s);
+    EXPECT_EQ(e.states, plain.states);
+    EXPECT_EQ(e.controls, plain.controls);
+    EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
+    EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
+  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
+  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
+  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+  }
+}
+
+// The replay once more with a terminal cost φ ≠ 0 (both shipped systems have φ = 0, so a loop
+// that dropped φ from the running cost would pass the two tests above), a start away from the
+// origin, two controls and jumps in two directions: a linear system with B = G (K = identity).
+TEST(RunEpisode, LinearSystemWithTerminalCostEqualsAPlainReplayOfAlgorithm1) {
+  LinearSystemMatrices m;
+  m.A = (Matrix(2, 2) << 0.0, 1.0, -2.0, -0.3).finished();
+  m.G = (Matrix(2, 2) << 0.2, 0.0, 0.1, 1.0).finished();
+  m.B = m.G;
+  m.H = (Matrix(2, 2) << 0.5, 0.0, 0.0, 0.8).finished();
+  m.Q = Matrix::Identity(2, 2) * 3.0;
+  m.Q_final = (Matrix(2, 2) << 40.0, 0.0, 0.0, 25.0).finished();
+  m.x0 = (Vector(2) << 1.5, -0.5).finished();
+  const LinearSystem system(m);
+  MpcSettings s;
+  s.sampler.samples = 40;
+  s.sampler.horizon = 6;
+  s.sampler.dt = 0.05;
+  s.sampler.lambda = 1.5;
+  s.sampler.exploration = 1.2;
+  s.sampler.sigma_d = (Matrix(2, 2) << 0.3, 0.0, 0.0, 0.7).finished();
+  s.sampler.jump_rate = 4.0;
+  s.sampler.sigma_j = (Matrix(2, 2) << 1.0, 0.0, 0.0, 2.0).finished();
+  s.sampler.seed = 8;
+  s.law = UpdateLaw::stochastic_gradient;
+  s.step_size = {0.8, 0.5, 2.0};
+  s.iterations_per_step = 2;
+  s.steps = 7;
+  s.true_noise.sigma_d = (Matrix(2, 2) << 0.2, 0.0, 0.0, 0.5).finished();
+  s.true_noise.sigma_j = (Matrix(2, 2) << 3.0, 0.0, 0.0, 1.5).finished();
+  s.true_noise.jump_rate = 6.0;
+  s.true_noise.seed = 21;
+  s.true_noise.trial = 3;
+  const EpisodeResult e = run_episode(system, s);
+  const PlainEpisode plain = plain_algorithm1(system, s);
+  EXPECT_EQ(e.states, plain.states);
+  EXPECT_EQ(e.controls, plain.controls);
+  EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
+  EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
+  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
+  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
+  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+  EXPECT_GT(system.terminal_cost(e.states.col(s.steps)), 1e-3 * e.running_cost);  // φ matters here
+}
+
+// Samples that diverge are counted over the episode, not averaged: a linear system whose sampled
+// jumps (marks of ~1e150 through H = 1e200) send the state to ±inf and then, through the drift,
+// to NaN, while the world does not jump. The new controller's episode counts them; old samples
+// no jump.
+TEST(RunEpisode, DivergingSamplesAreCountedOverTheEpisode) {
+  LinearSystemMatrices m;
+  m.A = (Matrix(1, 1) << -0.5).finished();
+  m.G = m.B = Matrix::Identity(1, 1);
+  m.H = Matrix::Constant(1, 1, 1e200);
+  m.Q = m.Q_final = Matrix::Identity(1, 1);
+  m.x0 = Vector::Ones(1);
+  const LinearSystem system(m);
+  MpcSettings s;
+  s.sampler.samples = 30;
+  s.sampler.horizon = 5;
+  s.sampler.dt = 0.1;
+  s.sampler.lambda = 1.0;
+  s.sampler.sigma_d = Matrix::Constant(1, 1, 0.2);
+  s.sampler.jump_rate = 1.0;  // 0.1 per step: about 12 of 30 samples jump somewhere in 5 steps
+  s.sampler.sigma_j = Matrix::Constant(1, 1, 1e300);
+  s.sampler.importance_noise = ImportanceNoise::brownian;
+  s.steps = 6;
+  s.true_noise.sigma_d = Matrix::Constant(1, 1, 0.2);
+  s.true_noise.sigma_j = Matrix::Constant(1, 1, 1.0);
+  s.true_noise.jump_rate = 0.0;
+  for (Controller controller : {Controller::jump_aware, Controller::gaussian_only}) {
+    s.controller = controller;
+    const EpisodeResult e = run_episode(system, s);
+    const PlainEpisode plain = plain_algorithm1(system, s);
+    EXPECT_FALSE(e.aborted) << e.abort_reason;
+    EXPECT_EQ(e.states, plain.states);
+    EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+    EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
+    if (controller == Controller::jump_aware)
+      EXPECT_GT(plain.nonfinite_samples, 6);  // the case is exercised: some samples of most iterations
+    else
+      EXPECT_EQ(plain.nonfinite_samples, 0);
   }
 }

@@ -1,0 +1,170 @@
+// The program's settings layer (app/config.cpp) observed from outside: a `--config` JSON object
+// with every field away from its default, read by config_from_json and turned into the
+// library's settings by make_mpc_settings, with every expected value written here from the
+// README's meaning of each key (not from the code under test). Issue 9: a fault in how the true
+// system, the sampler or the trials are built must fail a C++ test, not only the Python
+// re-derivations (crosscheck.run_trajectory, crosscheck.noise_streams).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <utility>
+
+#include "config.hpp"
+#include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/quadrotor.hpp"
+#include "mppi_jump/validation.hpp"
+
+using namespace mppi_jump;
+using namespace mppi_jump::app;
+
+namespace {
+
+// SplitMix64 as published (Steele, Lea, Flood 2014; Vigna's splitmix64.c), restated here.
+std::uint64_t published_splitmix64(std::uint64_t x) {
+  std::uint64_t z = x + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+const nlohmann::json kEveryField = {
+    {"system", "cartpole"}, {"controller", "old"},   {"law", "sg"},        {"samples", 37},
+    {"horizon", 13},        {"steps", 42},           {"iterations", 3},    {"dt", 0.025},
+    {"lambda", 3.5},        {"exploration", 2.25},   {"alpha", 0.6},       {"alpha_decay", 0.7},
+    {"alpha_offset", 4.0},  {"sigma_d", 0.15},       {"sigma_j", 2.5},     {"nu", 0.8},
+    {"jump_scaling", "sde"}, {"importance_noise", "brownian"}, {"seed", 1234},
+    {"initial_state", {0.1, 0.2, 0.3, 0.4}}};
+
+}  // namespace
+
+TEST(SettingsLayer, SplitMix64IsThePublishedFunction) {
+  // The first two outputs of the published generator seeded with 0 (next() adds γ, then
+  // mixes): our splitmix64(z) adds γ too, so they are splitmix64(0) and splitmix64(γ).
+  EXPECT_EQ(published_splitmix64(0), 0xE220A8397B1DCDAFull);
+  EXPECT_EQ(published_splitmix64(0x9E3779B97F4A7C15ull), 0x6E789E6AA1B965F4ull);
+  EXPECT_EQ(splitmix64(0), published_splitmix64(0));
+  for (std::uint64_t x : {1ull, 42ull, 0xFFFFFFFFFFFFFFFFull, 0x123456789ABCDEFull})
+    EXPECT_EQ(splitmix64(x), published_splitmix64(x));
+}
+
+TEST(SettingsLayer, EveryKeyReachesTheLibrarySettingsItNames) {
+  const CartPole cp;
+  const Config c = config_from_json(kEveryField);
+  const MpcSettings s = make_mpc_settings(c, cp, 5);
+  EXPECT_EQ(s.controller, Controller::gaussian_only);
+  EXPECT_EQ(s.law, UpdateLaw::stochastic_gradient);
+  EXPECT_EQ(s.sampler.samples, 37);
+  EXPECT_EQ(s.sampler.horizon, 13);
+  EXPECT_EQ(s.steps, 42);
+  EXPECT_EQ(s.iterations_per_step, 3);
+  EXPECT_EQ(s.sampler.dt, 0.025);
+  EXPECT_EQ(s.sampler.lambda, 3.5);
+  EXPECT_EQ(s.sampler.exploration, 2.25);
+  EXPECT_EQ(s.step_size.initial, 0.6);
+  EXPECT_EQ(s.step_size.decay_exponent, 0.7);
+  EXPECT_EQ(s.step_size.decay_offset, 4.0);
+  EXPECT_EQ(s.sampler.sigma_d, Matrix::Constant(1, 1, 0.15));  // Σ_D itself: c is applied by the sampler
+  EXPECT_EQ(s.sampler.sigma_j, Matrix::Constant(1, 1, 2.5));
+  EXPECT_EQ(s.sampler.jump_rate, 0.8);
+  EXPECT_EQ(s.sampler.jump_scaling, JumpScaling::sde);
+  EXPECT_EQ(s.sampler.importance_noise, ImportanceNoise::brownian);
+  EXPECT_EQ(s.initial_state, (Vector(4) << 0.1, 0.2, 0.3, 0.4).finished());
+  // Trial 5's sampler: splitmix64(splitmix64(seed) + trial) (errata: seed + trial shared streams).
+  EXPECT_EQ(s.sampler.seed, published_splitmix64(published_splitmix64(1234) + 5));
+  // The true system (Section VI's premise): the configured Σ_D — not c·Σ_D —, ν (for the old
+  // controller too: the world jumps whatever the controller samples), Σ_J, the same jump
+  // scaling, the base seed and the trial as its key.
+  EXPECT_EQ(s.true_noise.sigma_d, Matrix::Constant(1, 1, 0.15));
+  EXPECT_EQ(s.true_noise.sigma_j, Matrix::Constant(1, 1, 2.5));
+  EXPECT_EQ(s.true_noise.jump_rate, 0.8);
+  EXPECT_EQ(s.true_noise.jump_scaling, JumpScaling::sde);
+  EXPECT_EQ(s.true_noise.seed, 1234u);
+  EXPECT_EQ(s.true_noise.trial, 5u);
+  // Trial 0 uses the seed as given.
+  EXPECT_EQ(make_mpc_settings(c, cp, 0).sampler.seed, 1234u);
+  // The defaults really differ from every value above (else this test could not fail).
+  const Config d = default_config("cartpole");
+  EXPECT_NE(d.controller, c.controller);
+  EXPECT_NE(d.law, c.law);
+  for (auto [a, b] : {std::pair{d.samples, c.samples}, {d.horizon, c.horizon}, {d.steps, c.steps}, {d.iterations, c.iterations}})
+    EXPECT_NE(a, b);
+  for (auto [a, b] : {std::pair{d.dt, c.dt}, {d.lambda, c.lambda}, {d.exploration, c.exploration}, {d.alpha, c.alpha},
+                      {d.alpha_decay, c.alpha_decay}, {d.alpha_offset, c.alpha_offset}, {d.nu, c.nu},
+                      {d.sigma_d.diagonal[0], c.sigma_d.diagonal[0]}, {d.sigma_j.diagonal[0], c.sigma_j.diagonal[0]}})
+    EXPECT_NE(a, b);
+  EXPECT_NE(d.jump_scaling, c.jump_scaling);
+  EXPECT_NE(d.importance_noise, c.importance_noise);
+  EXPECT_NE(d.seed, c.seed);
+}
+
+TEST(SettingsLayer, TheSamplerOfEachControllerAndTheStartState) {
+  const CartPole cp;
+  for (const char* controller : {"new", "old"}) {
+    SCOPED_TRACE(controller);
+    nlohmann::json j = kEveryField;
+    j["controller"] = controller;
+    const Config c = config_from_json(j);
+    const MpcSettings s = make_mpc_settings(c, cp, 2);
+    const reference::Sampler sampler = controller_sampler(s, cp);
+    // New samples jumps at ν Δt, old never; both explore with L = √(c Σ_D).
+    EXPECT_DOUBLE_EQ(sampler.noise.jump_probability, std::string(controller) == "new" ? 0.8 * 0.025 : 0.0);
+    EXPECT_DOUBLE_EQ(sampler.noise.diffusion_cholesky(0, 0), std::sqrt(2.25 * 0.15));
+    EXPECT_EQ(sampler.noise.stream, Stream::sampling);
+    EXPECT_EQ(sampler.noise.seed, published_splitmix64(published_splitmix64(1234) + 2));
+    EXPECT_EQ(start_state(s, cp), (Vector(4) << 0.1, 0.2, 0.3, 0.4).finished());
+  }
+  const Config plain = config_from_json({{"system", "cartpole"}});
+  EXPECT_EQ(start_state(make_mpc_settings(plain, cp), cp), cp.default_initial_state());
+}
+
+TEST(SettingsLayer, NoiseStreamsAreTheControllersAndTheWorlds) {
+  const CartPole cp;
+  for (const char* controller : {"new", "old"}) {
+    SCOPED_TRACE(controller);
+    nlohmann::json j = kEveryField;
+    j["controller"] = controller;
+    const Config c = config_from_json(j);
+    const MpcSettings s = make_mpc_settings(c, cp);
+    const bool jump_aware = std::string(controller) == "new";
+    const NoiseStream sampling = noise_stream(c, s, cp, "sampling");
+    EXPECT_EQ(sampling.samples, 37);
+    EXPECT_EQ(sampling.steps, 13);
+    EXPECT_EQ(sampling.jumps, jump_aware);
+    EXPECT_EQ(sampling.source.stream, Stream::sampling);
+    EXPECT_DOUBLE_EQ(sampling.source.jump_probability, jump_aware ? 0.8 * 0.025 : 0.0);
+    EXPECT_DOUBLE_EQ(sampling.source.diffusion_cholesky(0, 0), std::sqrt(2.25 * 0.15));
+    // The world over an episode (the trial is the key's iteration field), one row per step, Σ_D
+    // not c·Σ_D, jumping at ν Δt whichever controller runs.
+    const NoiseStream world = noise_stream(c, s, cp, "true");
+    EXPECT_EQ(world.samples, 1);
+    EXPECT_EQ(world.steps, 42);
+    EXPECT_TRUE(world.jumps);
+    EXPECT_EQ(world.source.stream, Stream::true_system);
+    EXPECT_EQ(world.source.seed, 1234u);
+    EXPECT_DOUBLE_EQ(world.source.jump_probability, 0.8 * 0.025);
+    EXPECT_DOUBLE_EQ(world.source.diffusion_cholesky(0, 0), std::sqrt(0.15));
+    EXPECT_DOUBLE_EQ(world.source.mark_cholesky(0, 0), std::sqrt(2.5));
+    EXPECT_THROW(noise_stream(c, s, cp, "truth"), InvalidSetting);
+  }
+}
+
+// Every trial of `compare` and `reproduce` has its own sampler seed, and (seed, trial) never
+// meets (seed + 1, trial − 1) — the old derivation splitmix64(seed + trial) made them equal.
+TEST(SettingsLayer, TrialsHaveDistinctSamplerSeedsAcrossTrialsAndBaseSeeds) {
+  const Quadrotor quad;
+  std::set<std::uint64_t> seeds;
+  int count = 0;
+  for (unsigned long long base : {7ull, 8ull, 9ull}) {
+    Config c = default_config("quadrotor");
+    c.seed = base;
+    for (std::uint64_t trial = 0; trial < 50; ++trial, ++count) {
+      const MpcSettings s = make_mpc_settings(c, quad, trial);
+      seeds.insert(s.sampler.seed);
+      EXPECT_EQ(s.true_noise.trial, trial);
+      EXPECT_EQ(s.true_noise.seed, base);
+    }
+  }
+  EXPECT_EQ(seeds.size(), static_cast<std::size_t>(count));
+}
