@@ -1,0 +1,172 @@
+#!/usr/bin/python3
+"""Planted faults in the closed loop's and the program's wiring (issue 9), and which tests fail.
+
+Each fault is a realistic one-line change to reference/src/mpc.cpp, app/config.cpp,
+app/main.cpp, app/output.cpp, app/statistics.cpp, app/reproduce.cpp or optimized/src/mpc.cpp,
+of the kind a refactor or the optimized rewrite could make. For each: apply it in a separate
+git worktree of HEAD, rebuild, run ctest (without the slowest tests: kill -9 resume, the
+package test, and reproduce.pipeline except for faults in reproduce.cpp), record the failing
+tests, restore. A fault no test catches, or one caught only by the Python re-derivations
+(crosscheck.*, python.*, reproduce.pipeline), is a gap: docs/testing.md §5 lists the results.
+
+  python3 tests/mutation/wiring_faults.py                   # all faults, ~30 s each on 2 cores
+  python3 tests/mutation/wiring_faults.py --only mpc-no-shift cfg-true-trial-0
+  python3 tests/mutation/wiring_faults.py --table out.md    # the table from the results file
+
+Not part of ctest (about half an hour). Results are appended to --results (JSON lines), so an
+interrupted campaign resumes where it stopped.
+"""
+import argparse, json, os, subprocess, sys, time
+
+# (id, file, text, replacement, what it breaks). Each text must occur exactly once in the file.
+M = [
+ # reference/src/mpc.cpp: run_episode_with
+ ("mpc-no-shift", "reference/src/mpc.cpp", "    U = shift_control_sequence(U, system.control_init());\n", "", "warm start not shifted"),
+ ("mpc-shift-repeat-last", "reference/src/mpc.cpp", "U = shift_control_sequence(U, system.control_init());", "U = shift_control_sequence(U, U.col(U.cols() - 1));", "shift appends last column, not u_init"),
+ ("mpc-key-t-plus-it", "reference/src/mpc.cpp", "static_cast<std::uint64_t>(t) * settings.iterations_per_step + it;", "static_cast<std::uint64_t>(t) + it;", "k = t + it (keys collide across steps)"),
+ ("mpc-key-t", "reference/src/mpc.cpp", "static_cast<std::uint64_t>(t) * settings.iterations_per_step + it;", "static_cast<std::uint64_t>(t) * settings.iterations_per_step;", "k ignores the iteration within a step"),
+ ("mpc-alpha-at-t", "reference/src/mpc.cpp", "settings.step_size.at(static_cast<long long>(k))", "settings.step_size.at(static_cast<long long>(t))", "alpha indexed by t, not k"),
+ ("mpc-jumps-always", "reference/src/mpc.cpp", "sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;", "sampler_settings.sample_jumps = true;", "old controller samples jumps"),
+ ("mpc-jumps-never", "reference/src/mpc.cpp", "sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;", "sampler_settings.sample_jumps = false;", "new controller never samples jumps"),
+ ("mpc-true-trial-0", "reference/src/mpc.cpp", "draw_step_noise(world, settings.true_noise.trial, 0, t)", "draw_step_noise(world, 0, 0, t)", "true noise ignores the trial"),
+ ("mpc-true-step-key", "reference/src/mpc.cpp", "draw_step_noise(world, settings.true_noise.trial, 0, t)", "draw_step_noise(world, settings.true_noise.trial, t, 0)", "true noise key fields swapped"),
+ ("mpc-no-terminal", "reference/src/mpc.cpp", "  if (x.allFinite()) e.running_cost += system.terminal_cost(x);\n", "", "running cost without phi"),
+ ("mpc-cost-half", "reference/src/mpc.cpp", "(system.state_cost(x) + 0.5 * u0.dot(R * u0)) * dt", "(system.state_cost(x) + u0.dot(R * u0)) * dt", "control cost without 1/2"),
+ ("mpc-cost-no-dt", "reference/src/mpc.cpp", "(system.state_cost(x) + 0.5 * u0.dot(R * u0)) * dt", "(system.state_cost(x) + 0.5 * u0.dot(R * u0))", "running cost without dt"),
+ ("mpc-execute-u1", "reference/src/mpc.cpp", "const Vector u0 = U.col(0);", "const Vector u0 = U.col(U.cols() > 1 ? 1 : 0);", "executes u_1"),
+ ("mpc-ckpt-before-shift", "reference/src/mpc.cpp",
+  "    U = shift_control_sequence(U, system.control_init());\n    if (progress) progress(t + 1, T, x);\n    if (checkpoint) checkpoint(EpisodeCheckpoint{t + 1, U, e});\n",
+  "    if (checkpoint) checkpoint(EpisodeCheckpoint{t + 1, U, e});\n    U = shift_control_sequence(U, system.control_init());\n    if (progress) progress(t + 1, T, x);\n", "checkpoint saves the unshifted U"),
+ ("mpc-ess-min-not-updated", "reference/src/mpc.cpp", "std::min(e.min_effective_sample_size, r.weights.diagnostics.effective_sample_size)", "e.min_effective_sample_size", "min ESS never updated"),
+ ("mpc-nonfinite-not-counted", "reference/src/mpc.cpp", "e.nonfinite_samples += r.weights.diagnostics.nonfinite_costs;", "", "non-finite samples not counted"),
+ ("mpc-jump-scaling-fixed", "reference/src/mpc.cpp", "euler_maruyama_jump_step(system, x, u0, noise, dt, settings.true_noise.jump_scaling)", "euler_maruyama_jump_step(system, x, u0, noise, dt, JumpScaling::algorithm1)", "true system ignores jump_scaling"),
+ ("mpc-R-lambda-1", "reference/src/mpc.cpp", "      sampler_settings.lambda);\n\n  int executed", "      1.0);\n\n  int executed", "running cost's R with lambda 1"),
+ # app/config.cpp: make_mpc_settings
+ ("cfg-true-sigma-c", "app/config.cpp", "s.true_noise.sigma_d = s.sampler.sigma_d;", "s.true_noise.sigma_d = c.exploration * s.sampler.sigma_d;", "true Sigma_D scaled by c"),
+ ("cfg-true-sigmaj-from-d", "app/config.cpp", "s.true_noise.sigma_j = s.sampler.sigma_j;", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
+ ("cfg-true-nu-controller", "app/config.cpp", "s.true_noise.jump_rate = c.nu;", "s.true_noise.jump_rate = s.controller == Controller::jump_aware ? c.nu : 0.0;", "old controller's world never jumps"),
+ ("cfg-true-trial-0", "app/config.cpp", "s.true_noise.trial = trial;", "s.true_noise.trial = 0;", "all trials share the disturbances"),
+ ("cfg-true-seed-trial", "app/config.cpp", "s.true_noise.seed = c.seed;", "s.true_noise.seed = s.sampler.seed;", "true seed = sampler seed"),
+ ("cfg-sampler-seed-plus", "app/config.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed + trial;", "sampler seed = seed + trial"),
+ ("cfg-splitmix-old", "app/config.cpp", "splitmix64(splitmix64(seed) + trial)", "splitmix64(seed + trial)", "old trial seed derivation"),
+ ("cfg-sampler-seed-same", "app/config.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed;", "every trial samples the same noise"),
+ ("cfg-alpha-swap", "app/config.cpp", "s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};", "s.step_size = {c.alpha, c.alpha_offset, c.alpha_decay};", "alpha decay and offset swapped"),
+ ("cfg-iterations-1", "app/config.cpp", "s.iterations_per_step = c.iterations;", "s.iterations_per_step = 1;", "iterations ignored"),
+ ("cfg-importance-noise-ignored", "app/config.cpp", "s.sampler.importance_noise = parse_importance_noise(c.importance_noise);", "(void)parse_importance_noise(c.importance_noise);", "importance_noise ignored"),
+ ("cfg-true-scaling-fixed", "app/config.cpp", "s.true_noise.jump_scaling = scaling;", "s.true_noise.jump_scaling = JumpScaling::algorithm1;", "true jump_scaling fixed"),
+ ("cfg-sampler-scaling-fixed", "app/config.cpp", "s.sampler.jump_scaling = scaling;", "s.sampler.jump_scaling = JumpScaling::algorithm1;", "sampler jump_scaling fixed"),
+ ("cfg-controller-sampler-jumps", "app/config.cpp", "  s.sample_jumps = settings.controller == Controller::jump_aware;\n  return reference::make_sampler(system, s);", "  s.sample_jumps = true;\n  return reference::make_sampler(system, s);", "update's sampler always jumps"),
+ ("cfg-start-state-default", "app/config.cpp", "return settings.initial_state.size() ? settings.initial_state : system.default_initial_state();", "return system.default_initial_state();", "initial_state ignored by update"),
+ ("cfg-initial-state-ignored", "app/config.cpp", "  if (!c.initial_state.empty())\n    s.initial_state", "  if (false)\n    s.initial_state", "initial_state never set"),
+ ("cfg-nu-sampler-0", "app/config.cpp", "s.sampler.jump_rate = c.nu;", "s.sampler.jump_rate = 0.5 * c.nu;", "sampler jump rate halved"),
+ # app/main.cpp
+ ("main-compare-trial-0", "app/main.cpp", "const MpcSettings settings = make_mpc_settings(c, *system, trial);", "const MpcSettings settings = make_mpc_settings(c, *system);", "compare: every trial is trial 0"),
+ ("main-compare-wilson-old", "app/main.cpp", "ci_old = wilson_interval(success_old, trials);", "ci_old = wilson_interval(success_new, trials);", "compare: old's interval from new's count"),
+ ("main-update-alpha-0", "app/main.cpp", "settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);", "settings.step_size.at(0), x, U, iteration);", "update: alpha at 0"),
+ ("cfg-noise-stream-true-is-sampler", "app/config.cpp", "return {reference::true_noise_source(system, settings.true_noise, c.dt), 1, c.steps, true};", "return {controller_sampler(settings, system).noise, 1, c.steps, true};", "sample --stream true draws the controller's noise"),
+ ("main-simulate-trial-key", "app/main.cpp", "const StepNoise n = reference::draw_step_noise(source, 0, 0, t);\n    x = reference::euler", "const StepNoise n = reference::draw_step_noise(source, 0, t, 0);\n    x = reference::euler", "simulate: key fields swapped"),
+ # app/statistics.cpp and output.cpp
+ ("stat-mcnemar-one-sided", "app/statistics.cpp", "std::min(1.0, 2.0 * boost::math::cdf(binomial, std::min(b, c)))", "boost::math::cdf(binomial, std::min(b, c))", "McNemar one-sided"),
+ ("stat-wilson-z", "app/statistics.cpp", "z = 1.959963984540054", "z = 1.6448536269514722", "Wilson 90 %"),
+ ("out-paired-only-old-all", "app/output.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
+ ("out-paired-cost-old-from-new", "app/output.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
+ ("rep-pair-self", "app/reproduce.cpp", "const bool b = done.at(job_key(false, r, \"old\", t))", "const bool b = done.at(job_key(false, r, \"old\", (t + 1) % e.trials))", "reproduce: pairs trial t with old's t+1"),
+ ("rep-trial-0", "app/reproduce.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
+ # optimized/src/mpc.cpp
+ ("opt-episode-alpha-1", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, 1.0, x, controls, k);", "optimized episode ignores alpha"),
+ ("opt-episode-k-0", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, step_size, x, controls, 0);", "optimized episode: k = 0 always"),
+ ("opt-episode-law-is", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(UpdateLaw::importance_sampling, step_size, x, controls, k);", "optimized episode: always IS"),
+]
+M = [m for m in M if m[2] is not None]
+
+SLOW = 'KilledRuns|package.install'
+
+
+def python_test(name):
+    """The ctest tests that re-derive in Python or drive scripts (not GoogleTest's Suite.Name)."""
+    return name.split('.')[0] in ('crosscheck', 'python', 'reproduce', 'proof', 'package')
+
+
+def run(cmd, cwd):
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+
+
+def prepare(repo, worktree, build):
+    if not os.path.isdir(worktree):
+        r = run(['git', 'worktree', 'add', '--detach', worktree, 'HEAD'], repo)
+        if r.returncode: sys.exit(r.stderr)
+    if not os.path.isfile(os.path.join(worktree, build, 'CMakeCache.txt')):
+        r = run(['cmake', '-S', '.', '-B', build, '-DCMAKE_BUILD_TYPE=Release', '-DMPPI_JUMP_BENCHMARKS=OFF',
+                 '-DMPPI_JUMP_PROOFS=OFF'], worktree)
+        if r.returncode: sys.exit(r.stdout + r.stderr)
+    r = run(['cmake', '--build', build, '-j2'], worktree)
+    if r.returncode: sys.exit('the unplanted tree does not build:\n' + r.stdout[-3000:] + r.stderr[-3000:])
+
+
+def plant(worktree, build, fault):
+    mid, path, old, new, what = fault
+    f = os.path.join(worktree, path)
+    text = open(f).read()
+    if text.count(old) != 1:
+        return {'id': mid, 'what': what, 'error': f'the text occurs {text.count(old)} times in {path}'}
+    open(f, 'w').write(text.replace(old, new))
+    t0 = time.time()
+    try:
+        b = run(['cmake', '--build', build, '-j2'], worktree)
+        if b.returncode:
+            return {'id': mid, 'what': what, 'error': 'does not build', 'log': (b.stdout + b.stderr)[-1500:]}
+        exclude = SLOW if path == 'app/reproduce.cpp' else SLOW + '|reproduce.pipeline'
+        r = run(['ctest', '--test-dir', build, '-j2', '-E', exclude, '--timeout', '900'], worktree)
+        failed = [l.split(' - ', 1)[1].split(' (')[0].split('  #')[0].strip() for l in r.stdout.splitlines()
+                  if ' - ' in l and any(k in l for k in ('(Failed)', '(Timeout)', 'SEGFAULT', '(Subprocess', 'Exception'))]
+        return {'id': mid, 'what': what, 'file': path, 'failed': failed, 'seconds': round(time.time() - t0)}
+    finally:
+        open(f, 'w').write(text)
+
+
+def table(results):
+    lines = ['| fault | what it breaks | C++ tests that fail | Python / script tests that fail |', '|---|---|---|---|']
+    for r in results:
+        if 'error' in r:
+            lines.append(f"| `{r['id']}` | {r['what']} | ({r['error']}) | |")
+            continue
+        cpp = [t for t in r['failed'] if not python_test(t)]
+        py = [t for t in r['failed'] if python_test(t)]
+        short = lambda ts: ', '.join(f'`{t}`' for t in ts) if ts else '**none**'
+        lines.append(f"| `{r['id']}` | {r['what']} | {short(cpp)} | {short(py)} |")
+    return '\n'.join(lines) + '\n'
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    repo = os.path.dirname(os.path.dirname(here))
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--worktree', default=os.path.join(os.path.dirname(repo), 'mppi-jump-faults'))
+    p.add_argument('--build', default='build')
+    p.add_argument('--results', default='wiring-faults.jsonl')
+    p.add_argument('--only', nargs='*', default=[])
+    p.add_argument('--table', help='write the markdown table of the results file here and stop')
+    a = p.parse_args()
+    known = {f[0] for f in M}
+    for mid in a.only:
+        if mid not in known: sys.exit(f'--only: no fault named {mid!r}')
+    if a.table:
+        results = [json.loads(l) for l in open(a.results)]
+        latest = {r['id']: r for r in results}  # a rerun of a fault replaces its earlier record
+        open(a.table, 'w').write(table([latest[f[0]] for f in M if f[0] in latest]))
+        return
+    done = set()
+    if os.path.exists(a.results) and not a.only:
+        done = {json.loads(l)['id'] for l in open(a.results)}
+    prepare(repo, a.worktree, a.build)
+    todo = [f for f in M if (f[0] in a.only if a.only else f[0] not in done)]
+    for i, fault in enumerate(todo, 1):
+        rec = plant(a.worktree, a.build, fault)
+        with open(a.results, 'a') as out: out.write(json.dumps(rec) + '\n')
+        caught = len(rec.get('failed', []))
+        print(f"[{i}/{len(todo)}] {rec['id']}: {rec.get('error') or str(caught) + ' test(s) fail'}", file=sys.stderr, flush=True)
+    run(['cmake', '--build', a.build, '-j2'], a.worktree)  # leave the worktree built unplanted
+
+
+if __name__ == '__main__':
+    main()
