@@ -658,3 +658,52 @@ TEST_F(Cli, SimulateUsesTheTrueSystemsStreams) {
   EXPECT_EQ(rows, 30);
   EXPECT_GT(jumps, 0);
 }
+
+// `iterations` reaches the loop, from a flag and from a config file: the checkpoint of a 4-step
+// episode records one effective sample size per iteration, 4 × 3.
+TEST_F(Cli, RunDoesTheConfiguredIterationsPerStep) {
+  write("three.json", "{\"iterations\": 3, \"samples\": 6, \"horizon\": 4, \"steps\": 4}");
+  for (const std::string how : {std::string("--samples 6 --horizon 4 --steps 4 --iterations 3"), "--config " + path("three.json")}) {
+    SCOPED_TRACE(how);
+    const std::string ck = path("ck.json");
+    fs::remove(ck);
+    const Result r = run("run " + how + " --checkpoint " + ck);
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::ifstream in(ck);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["effective_sample_sizes"].size(), 12u);
+    EXPECT_EQ(j["next_step"], 4);
+  }
+}
+
+// `importance_noise` reaches the sampler, end to end (errata E13). The two modes draw the same ε
+// and marks (same keys); the trace's noise is what q̃ and δu use: ε under "brownian", η = ε +
+// mark under "combined" (Algorithm 1; cart pole: J = 1, marks × √Δt / √Δt). So the two traces'
+// noise differ by exactly the mark at the steps where a jump was sampled, and nowhere else; δu
+// is that noise / √Δt times one constant in both.
+TEST_F(Cli, UpdateKeepsTheMarksOutOfTheLikelihoodWithBrownianImportanceNoise) {
+  std::map<std::string, nlohmann::json> trace;
+  for (const std::string mode : {"brownian", "combined"}) {
+    const std::string file = path("trace-" + mode + ".json");
+    const Result r = run("update --controller new --importance-noise " + mode +
+                         " --samples 20 --horizon 6 --nu 10 --sigma-j 4 --trace " + file);
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::ifstream in(file);
+    trace[mode] = nlohmann::json::parse(in);
+  }
+  const auto& brownian = trace["brownian"]["samples"];
+  const auto& combined = trace["combined"]["samples"];
+  const double ratio = brownian[0]["perturbation"][0][0].get<double>() / brownian[0]["noise"][0][0].get<double>();
+  int jumps = 0;
+  for (std::size_t m = 0; m < brownian.size(); ++m)
+    for (int j = 0; j < 6; ++j) {
+      const double eps = brownian[m]["noise"][j][0].get<double>(), eta = combined[m]["noise"][j][0].get<double>();
+      const double mark = brownian[m]["marks"][j][0].get<double>();
+      ASSERT_EQ(brownian[m]["jumps"][j], combined[m]["jumps"][j]);
+      jumps += brownian[m]["jumps"][j].get<int>();
+      EXPECT_NEAR(eta - eps, mark, 1e-9 * (1 + std::abs(mark))) << "sample " << m << " step " << j;
+      EXPECT_NEAR(brownian[m]["perturbation"][j][0].get<double>(), ratio * eps, 1e-9 * (1 + std::abs(ratio * eps)));
+      EXPECT_NEAR(combined[m]["perturbation"][j][0].get<double>(), ratio * eta, 1e-9 * (1 + std::abs(ratio * eta)));
+    }
+  EXPECT_GT(jumps, 5);  // the marks matter in this case
+}

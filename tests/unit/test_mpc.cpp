@@ -617,3 +617,124 @@ TEST(RunEpisode, DivergingSamplesAreCountedOverTheEpisode) {
       EXPECT_EQ(plain.nonfinite_samples, 0);
   }
 }
+
+// The terminal cost, by a second oracle: an iteration stand-in that leaves U = 0 unchanged makes
+// the states independent of the costs, so two episodes that differ only in Q_final have the same
+// states, and their running costs differ by exactly φ(x_T) = ½ x_Tᵀ Q_final x_T — added once, at
+// the end. With u = 0 the running cost is Σ q(x_t) Δt + φ(x_T), summed here.
+TEST(RunEpisode, RunningCostAddsTheTerminalCostOnce) {
+  LinearSystemMatrices m;
+  m.A = (Matrix(2, 2) << 0.0, 1.0, -1.0, -0.2).finished();
+  m.G = m.B = m.H = Matrix::Identity(2, 2);
+  m.Q = Matrix::Identity(2, 2);
+  m.Q_final = Matrix::Zero(2, 2);
+  m.x0 = (Vector(2) << 1.0, 0.5).finished();
+  MpcSettings s;
+  s.sampler.samples = 4;
+  s.sampler.horizon = 3;
+  s.sampler.dt = 0.1;
+  s.sampler.sigma_d = Matrix::Identity(2, 2) * 0.2;
+  s.sampler.sigma_j = Matrix::Identity(2, 2);
+  s.steps = 9;
+  s.true_noise.sigma_d = Matrix::Identity(2, 2) * 0.2;
+  s.true_noise.sigma_j = Matrix::Identity(2, 2);
+  s.true_noise.jump_rate = 2.0;
+  const IterationFunction keep = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
+                                    const ControlSequence& U, std::uint64_t) {
+    IterationResult r;
+    r.controls = U;
+    r.weights.diagnostics.effective_sample_size = 1;
+    return r;
+  };
+  const EpisodeResult without = run_episode_with(keep, LinearSystem(m), s, {}, nullptr, {});
+  m.Q_final = (Matrix(2, 2) << 40.0, 0.0, 0.0, 10.0).finished();
+  const LinearSystem with_phi(m);
+  const EpisodeResult with = run_episode_with(keep, with_phi, s, {}, nullptr, {});
+  ASSERT_EQ(with.states, without.states);
+  const Vector xT = with.states.col(s.steps);
+  const double phi = 0.5 * xT.dot(m.Q_final * xT);
+  EXPECT_GT(phi, 1.0);
+  EXPECT_NEAR(with.running_cost - without.running_cost, phi, 1e-12 * phi);
+  double sum = 0;
+  for (int t = 0; t < s.steps; ++t) sum += 0.5 * with.states.col(t).squaredNorm() * 0.1;
+  EXPECT_NEAR(with.running_cost, sum + phi, 1e-12 * (sum + phi));
+}
+
+namespace {
+// A linear system and settings for the loop tests below, whose iteration stand-ins leave U
+// alone: the true system's path then depends only on the world's noise.
+LinearSystem small_linear_system() {
+  LinearSystemMatrices m;
+  m.A = (Matrix(2, 2) << 0.0, 1.0, -1.0, -0.2).finished();
+  m.G = m.B = Matrix::Identity(2, 2);
+  m.H = (Matrix(2, 2) << 1.0, 0.0, 0.5, 2.0).finished();
+  m.Q = m.Q_final = Matrix::Identity(2, 2);
+  m.x0 = (Vector(2) << 1.0, 0.5).finished();
+  return LinearSystem(m);
+}
+
+MpcSettings small_linear_settings() {
+  MpcSettings s;
+  s.sampler.samples = 4;
+  s.sampler.horizon = 3;
+  s.sampler.dt = 0.04;
+  s.sampler.sigma_d = Matrix::Identity(2, 2) * 0.2;
+  s.sampler.sigma_j = Matrix::Identity(2, 2);
+  s.steps = 20;
+  s.iterations_per_step = 2;
+  s.true_noise.sigma_d = Matrix::Identity(2, 2) * 0.2;
+  s.true_noise.sigma_j = Matrix::Identity(2, 2) * 4.0;
+  s.true_noise.jump_rate = 5.0;
+  return s;
+}
+}  // namespace
+
+// What the episode reports of its iterations, against a stand-in whose diagnostics are known:
+// iteration k reports k mod 3 NaN/−inf costs and an ESS of 2 + (7k mod 5). The episode sums
+// the first, records the second in order and reports its minimum.
+TEST(RunEpisode, ReportsWhatEachIterationDiagnosed) {
+  const LinearSystem system = small_linear_system();
+  const MpcSettings s = small_linear_settings();
+  const IterationFunction known = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
+                                     const ControlSequence& U, std::uint64_t k) {
+    IterationResult r;
+    r.controls = U;
+    r.weights.diagnostics.nonfinite_costs = static_cast<int>(k % 3);
+    r.weights.diagnostics.effective_sample_size = 2.0 + static_cast<double>((7 * k) % 5);
+    return r;
+  };
+  const EpisodeResult e = run_episode_with(known, system, s, {}, nullptr, {});
+  long long nonfinite = 0;
+  std::vector<double> ess;
+  for (std::uint64_t k = 0; k < 40; ++k) nonfinite += k % 3, ess.push_back(2.0 + static_cast<double>((7 * k) % 5));
+  EXPECT_EQ(e.nonfinite_samples, nonfinite);
+  EXPECT_EQ(e.effective_sample_sizes, ess);
+  EXPECT_EQ(e.min_effective_sample_size, 2.0);
+}
+
+// The world steps with its own jump scaling (errata E6): with U held at 0, the episodes under
+// algorithm1 (marks × √Δt) and sde (marks × 1) share every state up to the first true jump at
+// step t, and then x_{t+1} differs by exactly H·mark·(1 − √Δt).
+TEST(RunEpisode, TheWorldStepsWithItsJumpScaling) {
+  const LinearSystem system = small_linear_system();
+  MpcSettings s = small_linear_settings();
+  const IterationFunction keep = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
+                                    const ControlSequence& U, std::uint64_t) {
+    IterationResult r;
+    r.controls = U;
+    r.weights.diagnostics.effective_sample_size = 1;
+    return r;
+  };
+  s.true_noise.jump_scaling = JumpScaling::algorithm1;
+  const EpisodeResult a = run_episode_with(keep, system, s, {}, nullptr, {});
+  s.true_noise.jump_scaling = JumpScaling::sde;
+  const EpisodeResult b = run_episode_with(keep, system, s, {}, nullptr, {});
+  ASSERT_EQ(a.true_jumps, b.true_jumps);
+  const auto first = std::find(a.true_jumps.begin(), a.true_jumps.end(), 1);
+  ASSERT_NE(first, a.true_jumps.end()) << "no true jump in 20 steps at ν Δt = 0.2";
+  const int t = static_cast<int>(first - a.true_jumps.begin());
+  EXPECT_EQ(a.states.leftCols(t + 1), b.states.leftCols(t + 1));
+  const Vector expected = system.matrices().H * a.true_marks.col(t) * (1.0 - std::sqrt(s.sampler.dt));
+  EXPECT_TRUE((b.states.col(t + 1) - a.states.col(t + 1)).isApprox(expected, 1e-12))
+      << (b.states.col(t + 1) - a.states.col(t + 1)).transpose() << " vs " << expected.transpose();
+}
