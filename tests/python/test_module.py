@@ -250,3 +250,45 @@ def test_provenance_names_this_build():
     r = subprocess.run([BIN, "--version"], capture_output=True, text=True)
     assert r.stdout.startswith(f"mppi-jump {p['version']} (commit {p['commit']})")
     assert mj.__version__ == p["version"]
+
+
+def test_programs_compare_statistics_recomputed_from_planted_outcomes(tmp_path):
+    """A second oracle for what `compare` prints (issue 9; the C++ one is
+    Cli.CompareStatisticsAreThoseOfItsEpisodes): a results file with 12 trials of random planted
+    outcomes and costs, and every printed statistic recomputed here in plain Python — counts,
+    discordant pairs, exact McNemar from math.comb, the Wilson score interval, mean costs."""
+    import math
+    import random
+    settings = {"system": "cartpole", "samples": 4, "horizon": 5, "steps": 2}
+    results = tmp_path / "results.json"
+    assert program(tmp_path, settings, "compare", "--trials", "1", "--results", str(results)).returncode == 0
+    file = json.loads(results.read_text())
+    rng = random.Random(20261215)
+    outcome = {(t, c): rng.random() < (0.75 if c == "new" else 0.4) for t in range(12) for c in ("new", "old")}
+    cost = {(t, c): round(rng.uniform(0, 100), 3) for t in range(12) for c in ("new", "old")}
+    file["trials"] = [{"trial": t, "controller": c, "success": outcome[t, c], "outcome": "planted",
+                       "running_cost": cost[t, c], "min_effective_sample_size": 1.0,
+                       "median_effective_sample_size": 1.0} for t in range(12) for c in ("old", "new")]
+    results.write_text(json.dumps(file))
+    run = program(tmp_path, settings, "compare", "--trials", "12", "--results", str(results), "--json")
+    assert run.returncode == 0, run.stderr
+    out = json.loads(run.stdout)
+
+    def wilson(k, n, z=1.959963984540054):
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        return (0.0 if k == 0 else centre - half, 1.0 if k == n else centre + half)
+
+    b = sum(outcome[t, "new"] and not outcome[t, "old"] for t in range(12))
+    c = sum(outcome[t, "old"] and not outcome[t, "new"] for t in range(12))
+    assert (out["only_new_succeeded"], out["only_old_succeeded"]) == (b, c)
+    p = min(1.0, 2 * sum(math.comb(b + c, i) for i in range(min(b, c) + 1)) / 2 ** (b + c)) if b + c else 1.0
+    assert out["mcnemar_exact_p"] == pytest.approx(p, rel=1e-12)
+    for controller in ("new", "old"):
+        k = sum(outcome[t, controller] for t in range(12))
+        assert out[controller]["successes"] == k
+        assert out[controller]["wilson95"] == pytest.approx(wilson(k, 12), abs=1e-12)
+        assert out[controller]["mean_running_cost"] == pytest.approx(sum(cost[t, controller] for t in range(12)) / 12,
+                                                                     rel=1e-12)
+    assert out["new"]["successes"] != out["old"]["successes"]  # the planted table tells them apart
