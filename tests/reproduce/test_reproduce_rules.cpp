@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
+#include <unistd.h>
 
 #include "reproduce.hpp"
 #include "mppi_jump/validation.hpp"
@@ -157,3 +161,56 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
 }
 
 }  // namespace
+
+// The report's paired test pairs trial t of a controller with trial t of old (C++; the script
+// check is reproduce.pipeline's planted step). A tiny quadrotor experiment is run, its row-0
+// outcomes are replaced by a planted table — new succeeds in trials 0, 2, 3, old only in 1 —
+// and the report is rebuilt from the records: successes 3 and 1, b = 3, c = 1, exact McNemar
+// p = 2·P(X ≤ 1 | 4, ½) = 0.625. Pairing t with t + 1 would give b = 2, c = 0.
+TEST(ReproduceReport, PairsTrialTWithOldsTrialT) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("mppi_jump_pairing_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const nlohmann::json experiment = {
+      {"name", "pairing"}, {"system", "quadrotor"}, {"settings", {{"samples", 8}, {"horizon", 4}, {"steps", 6}}},
+      {"trials", 4}, {"seed", 5},
+      {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
+      {"success", {{"rule", "quadrotor_crash"}}},
+      {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.2}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
+      {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+  std::ofstream(dir / "experiment.json") << experiment.dump();
+  ReproduceOptions o;
+  o.targets = {"table2"};
+  o.out = (dir / "out").string();
+  o.experiment_file = (dir / "experiment.json").string();
+  o.draw = false;
+  ASSERT_EQ(run_reproduce(o), 0);
+  const fs::path folder = dir / "out" / "pairing";
+  const std::map<std::string, std::vector<bool>> plan = {{"new", {true, false, true, true}}, {"old", {false, true, false, false}}};
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(folder / "trials.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      nlohmann::json r = nlohmann::json::parse(line);
+      if (r["phase"] == "table") r["success"] = plan.at(r["controller"].get<std::string>())[r["trial"].get<std::size_t>()];
+      lines.push_back(r.dump());
+    }
+  }
+  ASSERT_EQ(lines.size(), 8u);
+  {
+    std::ofstream out(folder / "trials.jsonl");
+    for (const auto& line : lines) out << line << '\n';
+  }
+  fs::remove(folder / "report.md");
+  fs::remove(folder / "summary.json");
+  ASSERT_EQ(run_reproduce(o), 0);  // every trial is done: the report comes from the records alone
+  std::ifstream in(folder / "summary.json");
+  const nlohmann::json row = nlohmann::json::parse(in)["rows"][0]["controllers"];
+  EXPECT_EQ(row["new"]["successes"], 3);
+  EXPECT_EQ(row["old"]["successes"], 1);
+  EXPECT_EQ(row["new"]["mcnemar_vs_old"]["b"], 3);
+  EXPECT_EQ(row["new"]["mcnemar_vs_old"]["c"], 1);
+  EXPECT_DOUBLE_EQ(row["new"]["mcnemar_vs_old"]["p"].get<double>(), 0.625);
+  fs::remove_all(dir);
+}
