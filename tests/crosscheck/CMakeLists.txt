@@ -31,3 +31,4 @@ if(NOT MPPI_JUMP_SANITIZE)
   target_link_libraries(crosscheck_allocations PRIVATE mppi_jump::optimized GTest::gtest_main)
   gtest_discover_tests(crosscheck_allocations PROPERTIES LABELS crosscheck)
 endif()
+target_include_directories(crosscheck_reference_vs_optimized PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp

@@ -14,6 +14,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
+#include "mppi_jump_test/plain_algorithm1.hpp"
 
 using namespace mppi_jump;
 
@@ -511,4 +512,42 @@ TEST(ReferenceVsOptimized, NumericalTroubleIsHandledAlike) {
       });
     }
   }
+}
+
+// optimized/'s episode (its own iteration wrapper around the shared loop) against the plain
+// replay of Algorithm 1 driven by optimized/'s iteration: a second oracle beside
+// EpisodesAreBitIdentical for the law, αᵏ and k the wrapper passes on (issue 9).
+TEST(OptimizedEpisode, EqualsAPlainReplayOfAlgorithm1) {
+  const CartPole cp;
+  for (Controller controller : {Controller::jump_aware, Controller::gaussian_only})
+    for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+      SCOPED_TRACE(std::string(controller == Controller::jump_aware ? "new" : "old") +
+                   (law == UpdateLaw::importance_sampling ? " is" : " sg"));
+      MpcSettings s;
+      s.controller = controller;
+      s.law = law;
+      s.sampler.samples = 37;  // not a multiple of the lanes
+      s.sampler.horizon = 12;
+      s.sampler.dt = 0.02;
+      s.sampler.lambda = 1.5;
+      s.sampler.exploration = 1.4;
+      s.sampler.sigma_d = Matrix::Constant(1, 1, 0.3);
+      s.sampler.jump_rate = 8.0;
+      s.sampler.sigma_j = Matrix::Constant(1, 1, 2.0);
+      s.sampler.seed = 31;
+      s.step_size = {0.7, 0.6, 3.0};
+      s.iterations_per_step = 2;
+      s.steps = 8;
+      s.true_noise.sigma_d = Matrix::Constant(1, 1, 0.25);
+      s.true_noise.sigma_j = Matrix::Constant(1, 1, 3.0);
+      s.true_noise.jump_rate = 12.0;
+      s.true_noise.seed = 4;
+      s.true_noise.trial = 6;
+      const EpisodeResult e = optimized::run_episode(cp, s);
+      const test::PlainEpisode plain = test::plain_algorithm1(cp, s, optimized::optimize_control_sequence);
+      EXPECT_EQ(e.states, plain.states);
+      EXPECT_EQ(e.controls, plain.controls);
+      EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
+      EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);
+    }
 }

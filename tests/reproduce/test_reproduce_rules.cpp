@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "reproduce.hpp"
+#include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
 using namespace mppi_jump;
@@ -162,12 +163,13 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
 
 }  // namespace
 
-// The report's paired test pairs trial t of a controller with trial t of old (C++; the script
+// Each trial of a row is its own episode, and the report pairs trial t of a controller with
+// trial t of old (C++; the script
 // check is reproduce.pipeline's planted step). A tiny quadrotor experiment is run, its row-0
 // outcomes are replaced by a planted table — new succeeds in trials 0, 2, 3, old only in 1 —
 // and the report is rebuilt from the records: successes 3 and 1, b = 3, c = 1, exact McNemar
 // p = 2·P(X ≤ 1 | 4, ½) = 0.625. Pairing t with t + 1 would give b = 2, c = 0.
-TEST(ReproduceReport, PairsTrialTWithOldsTrialT) {
+TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("mppi_jump_pairing_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -187,6 +189,30 @@ TEST(ReproduceReport, PairsTrialTWithOldsTrialT) {
   o.draw = false;
   ASSERT_EQ(run_reproduce(o), 0);
   const fs::path folder = dir / "out" / "pairing";
+  // Before planting: trial t is the episode of (seed, t) — here trial 2 rerun directly through
+  // the settings layer — and the trials of the row differ (a reproduce that ran every trial as
+  // trial 0 would record one episode four times).
+  {
+    const Experiment e = parse_experiment(experiment);
+    const auto system = make_system("quadrotor");
+    std::map<std::pair<std::string, int>, nlohmann::json> rec;
+    const auto cost = [&](const std::string& name, int t) { return rec.at(std::make_pair(name, t))["running_cost"].get<double>(); };
+    std::ifstream in(folder / "trials.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      const nlohmann::json r = nlohmann::json::parse(line);
+      if (r["phase"] == "table") rec[std::make_pair(r["controller"].get<std::string>(), r["trial"].get<int>())] = r;
+    }
+    ASSERT_EQ(rec.size(), 8u);
+    for (int c = 0; c < 2; ++c) {
+      const std::string name = e.controllers[static_cast<std::size_t>(c)].name;
+      const Config config = trial_config(e, e.candidates[0], e.rows[0], e.controllers[static_cast<std::size_t>(c)], e.seed);
+      const EpisodeResult direct = optimized::run_episode(*system, make_mpc_settings(config, *system, 2));
+      EXPECT_EQ(cost(name, 2), direct.running_cost) << name;
+      std::set<double> costs;
+      for (int t = 0; t < 4; ++t) costs.insert(cost(name, t));
+      EXPECT_EQ(costs.size(), 4u) << name;
+    }
+  }
   const std::map<std::string, std::vector<bool>> plan = {{"new", {true, false, true, true}}, {"old", {false, true, false, false}}};
   std::vector<std::string> lines;
   {

@@ -41,3 +41,4 @@ gtest_discover_tests(compare_statistics_tests PROPERTIES LABELS unit
 add_executable(settings_layer_tests test_settings_layer.cpp)
 target_link_libraries(settings_layer_tests PRIVATE mppi_jump_app GTest::gtest_main)
 gtest_discover_tests(settings_layer_tests PROPERTIES LABELS unit)
+target_include_directories(unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp
