@@ -164,8 +164,7 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
 }  // namespace
 
 // Each trial of a row is its own episode, and the report pairs trial t of a controller with
-// trial t of old (C++; the script
-// check is reproduce.pipeline's planted step). A tiny quadrotor experiment is run, its row-0
+// trial t of old (C++; the script check is reproduce.pipeline's planted step). A tiny quadrotor experiment is run, its row-0
 // outcomes are replaced by a planted table — new succeeds in trials 0, 2, 3, old only in 1 —
 // and the report is rebuilt from the records: successes 3 and 1, b = 3, c = 1, exact McNemar
 // p = 2·P(X ≤ 1 | 4, ½) = 0.625. Pairing t with t + 1 would give b = 2, c = 0.
