@@ -34,6 +34,22 @@ Result run(const std::string& arguments) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
 }
 
+// Column k of a CSV line, as a number.
+double csv_field(const std::string& line, int k) {
+  std::stringstream ss(line);
+  std::string item;
+  for (int i = 0; i <= k; ++i) std::getline(ss, item, ',');
+  return std::stod(item);
+}
+
+// A cart-pole episode CSV row (t,x,x_dot,theta,theta_dot,u0,eps0,jump,mark0) holds the noise
+// of a `sample` CSV row (sample,step,eps0,jump,mark0).
+void expect_same_noise(const std::string& episode_row, const std::string& sample_row, int row) {
+  EXPECT_NEAR(csv_field(episode_row, 6), csv_field(sample_row, 2), 1e-12 * (1 + std::abs(csv_field(sample_row, 2)))) << row;
+  EXPECT_EQ(csv_field(episode_row, 7), csv_field(sample_row, 3)) << row;
+  EXPECT_NEAR(csv_field(episode_row, 8), csv_field(sample_row, 4), 1e-12 * (1 + std::abs(csv_field(sample_row, 4)))) << row;
+}
+
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -313,16 +329,8 @@ TEST_F(Cli, SampleWritesTheTrueSystemsStreamsThatRunUses) {
   std::getline(b, line_b);  // sample,step,eps0,jump,mark0
   int rows = 0, jumps = 0;
   while (std::getline(b, line_b) && std::getline(a, line_a)) {
-    auto field = [](const std::string& line, int k) {
-      std::stringstream ss(line);
-      std::string item;
-      for (int i = 0; i <= k; ++i) std::getline(ss, item, ',');
-      return std::stod(item);
-    };
-    EXPECT_NEAR(field(line_a, 6), field(line_b, 2), 1e-12 * (1 + std::abs(field(line_b, 2)))) << rows;
-    EXPECT_EQ(field(line_a, 7), field(line_b, 3)) << rows;
-    EXPECT_NEAR(field(line_a, 8), field(line_b, 4), 1e-12 * (1 + std::abs(field(line_b, 4)))) << rows;
-    jumps += static_cast<int>(field(line_b, 3));
+    expect_same_noise(line_a, line_b, rows);
+    jumps += static_cast<int>(csv_field(line_b, 3));
     ++rows;
   }
   EXPECT_EQ(rows, 40);
@@ -640,19 +648,11 @@ TEST_F(Cli, SimulateUsesTheTrueSystemsStreams) {
   std::ifstream a(path("sim.csv")), b(path("true.csv"));
   std::string line_a, line_b;
   for (int header = 0; header < 2; ++header) std::getline(a, line_a), std::getline(b, line_b);
-  auto field = [](const std::string& line, int k) {
-    std::stringstream ss(line);
-    std::string item;
-    for (int i = 0; i <= k; ++i) std::getline(ss, item, ',');
-    return std::stod(item);
-  };
   int rows = 0, jumps = 0;
   while (std::getline(b, line_b) && std::getline(a, line_a)) {
-    EXPECT_NEAR(field(line_a, 5), 0.1 * (rows % 7) - 0.3, 1e-9) << rows;  // the control applied
-    EXPECT_NEAR(field(line_a, 6), field(line_b, 2), 1e-12 * (1 + std::abs(field(line_b, 2)))) << rows;
-    EXPECT_EQ(field(line_a, 7), field(line_b, 3)) << rows;
-    EXPECT_NEAR(field(line_a, 8), field(line_b, 4), 1e-12 * (1 + std::abs(field(line_b, 4)))) << rows;
-    jumps += static_cast<int>(field(line_b, 3));
+    EXPECT_NEAR(csv_field(line_a, 5), 0.1 * (rows % 7) - 0.3, 1e-9) << rows;  // the control applied
+    expect_same_noise(line_a, line_b, rows);
+    jumps += static_cast<int>(csv_field(line_b, 3));
     ++rows;
   }
   EXPECT_EQ(rows, 30);

@@ -399,7 +399,21 @@ TEST(RunEpisode, EachIterationReceivesWhatAlgorithm1Says) {
 }
 
 
-// The closed loop against the plain replay above, bit for bit, for both controllers, both laws,
+namespace {
+// The episode equals the plain replay: states, controls and ESS bit for bit, the running cost to
+// rounding (R = λ𝒢 is formed differently), the reported diagnostics; and the case has jumps.
+void expect_the_plain_replay(const EpisodeResult& e, const PlainEpisode& plain) {
+  EXPECT_EQ(e.states, plain.states);
+  EXPECT_EQ(e.controls, plain.controls);
+  EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
+  EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);
+  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
+  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
+  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+}
+}  // namespace
+
+// The closed loop against the plain replay (tests/support/.../plain_algorithm1.hpp), bit for bit, for both controllers, both laws,
 // one and three iterations per step, both jump scalings and a trial other than 0. It guards the
 // same wiring as EachIterationReceivesWhatAlgorithm1Says with a different oracle: that test
 // watches the calls, this one recomputes the whole episode.
@@ -424,13 +438,7 @@ TEST(RunEpisode, EqualsAPlainReplayOfAlgorithm1) {
                      (law == UpdateLaw::importance_sampling ? " is" : " sg") + ", iterations " + std::to_string(iterations));
         const EpisodeResult e = run_episode(cp, s);
         const PlainEpisode plain = plain_algorithm1(cp, s);
-        EXPECT_EQ(e.states, plain.states);
-        EXPECT_EQ(e.controls, plain.controls);
-        EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
-        EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
-  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
-  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
-  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+        expect_the_plain_replay(e, plain);
         ++cases;
       }
   EXPECT_EQ(cases, 8);
@@ -461,13 +469,7 @@ TEST(RunEpisode, QuadrotorEqualsAPlainReplayOfAlgorithm1) {
     s.controller = controller;
     const EpisodeResult e = run_episode(quad, s);
     const PlainEpisode plain = plain_algorithm1(quad, s);
-    EXPECT_EQ(e.states, plain.states);
-    EXPECT_EQ(e.controls, plain.controls);
-    EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
-    EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
-  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
-  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
-  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+    expect_the_plain_replay(e, plain);
   }
 }
 
@@ -505,13 +507,7 @@ TEST(RunEpisode, LinearSystemWithTerminalCostEqualsAPlainReplayOfAlgorithm1) {
   s.true_noise.trial = 3;
   const EpisodeResult e = run_episode(system, s);
   const PlainEpisode plain = plain_algorithm1(system, s);
-  EXPECT_EQ(e.states, plain.states);
-  EXPECT_EQ(e.controls, plain.controls);
-  EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
-  EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);  // R: λ𝒢 rounds differently
-  EXPECT_GT(std::count(e.true_jumps.begin(), e.true_jumps.end(), 1), 0);  // the world's jumps are exercised
-  EXPECT_EQ(e.min_effective_sample_size, plain.min_effective_sample_size);
-  EXPECT_EQ(e.nonfinite_samples, plain.nonfinite_samples);
+  expect_the_plain_replay(e, plain);
   EXPECT_GT(system.terminal_cost(e.states.col(s.steps)), 1e-3 * e.running_cost);  // φ matters here
 }
 
@@ -555,60 +551,20 @@ TEST(RunEpisode, DivergingSamplesAreCountedOverTheEpisode) {
   }
 }
 
-// The terminal cost, by a second oracle: an iteration stand-in that leaves U = 0 unchanged makes
-// the states independent of the costs, so two episodes that differ only in Q_final have the same
-// states, and their running costs differ by exactly φ(x_T) = ½ x_Tᵀ Q_final x_T — added once, at
-// the end. With u = 0 the running cost is Σ q(x_t) Δt + φ(x_T), summed here.
-TEST(RunEpisode, RunningCostAddsTheTerminalCostOnce) {
-  LinearSystemMatrices m;
-  m.A = (Matrix(2, 2) << 0.0, 1.0, -1.0, -0.2).finished();
-  m.G = m.B = m.H = Matrix::Identity(2, 2);
-  m.Q = Matrix::Identity(2, 2);
-  m.Q_final = Matrix::Zero(2, 2);
-  m.x0 = (Vector(2) << 1.0, 0.5).finished();
-  MpcSettings s;
-  s.sampler.samples = 4;
-  s.sampler.horizon = 3;
-  s.sampler.dt = 0.1;
-  s.sampler.sigma_d = Matrix::Identity(2, 2) * 0.2;
-  s.sampler.sigma_j = Matrix::Identity(2, 2);
-  s.steps = 9;
-  s.true_noise.sigma_d = Matrix::Identity(2, 2) * 0.2;
-  s.true_noise.sigma_j = Matrix::Identity(2, 2);
-  s.true_noise.jump_rate = 2.0;
-  const IterationFunction keep = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
-                                    const ControlSequence& U, std::uint64_t) {
-    IterationResult r;
-    r.controls = U;
-    r.weights.diagnostics.effective_sample_size = 1;
-    return r;
-  };
-  const EpisodeResult without = run_episode_with(keep, LinearSystem(m), s, {}, nullptr, {});
-  m.Q_final = (Matrix(2, 2) << 40.0, 0.0, 0.0, 10.0).finished();
-  const LinearSystem with_phi(m);
-  const EpisodeResult with = run_episode_with(keep, with_phi, s, {}, nullptr, {});
-  ASSERT_EQ(with.states, without.states);
-  const Vector xT = with.states.col(s.steps);
-  const double phi = 0.5 * xT.dot(m.Q_final * xT);
-  EXPECT_GT(phi, 1.0);
-  EXPECT_NEAR(with.running_cost - without.running_cost, phi, 1e-12 * phi);
-  double sum = 0;
-  for (int t = 0; t < s.steps; ++t) sum += 0.5 * with.states.col(t).squaredNorm() * 0.1;
-  EXPECT_NEAR(with.running_cost, sum + phi, 1e-12 * (sum + phi));
-}
-
 namespace {
 // A linear system and settings for the loop tests below, whose iteration stand-ins leave U
 // alone: the true system's path then depends only on the world's noise.
-LinearSystem small_linear_system() {
+LinearSystemMatrices small_linear_matrices() {
   LinearSystemMatrices m;
   m.A = (Matrix(2, 2) << 0.0, 1.0, -1.0, -0.2).finished();
   m.G = m.B = Matrix::Identity(2, 2);
   m.H = (Matrix(2, 2) << 1.0, 0.0, 0.5, 2.0).finished();
   m.Q = m.Q_final = Matrix::Identity(2, 2);
   m.x0 = (Vector(2) << 1.0, 0.5).finished();
-  return LinearSystem(m);
+  return m;
 }
+
+LinearSystem small_linear_system() { return LinearSystem(small_linear_matrices()); }
 
 MpcSettings small_linear_settings() {
   MpcSettings s;
@@ -624,7 +580,38 @@ MpcSettings small_linear_settings() {
   s.true_noise.jump_rate = 5.0;
   return s;
 }
+
+// An iteration that leaves U as it is (ESS 1, nothing non-finite).
+IterationResult keep_controls(const System&, const Sampler&, UpdateLaw, double, const Vector&, const ControlSequence& U,
+                              std::uint64_t) {
+  IterationResult r;
+  r.controls = U;
+  r.weights.diagnostics.effective_sample_size = 1;
+  return r;
+}
 }  // namespace
+
+// The terminal cost, by a second oracle: an iteration stand-in that leaves U = 0 unchanged makes
+// the states independent of the costs, so two episodes that differ only in Q_final have the same
+// states, and their running costs differ by exactly φ(x_T) = ½ x_Tᵀ Q_final x_T — added once, at
+// the end. With u = 0 the running cost is Σ q(x_t) Δt + φ(x_T), summed here.
+TEST(RunEpisode, RunningCostAddsTheTerminalCostOnce) {
+  LinearSystemMatrices m = small_linear_matrices();
+  m.Q_final = Matrix::Zero(2, 2);
+  const MpcSettings s = small_linear_settings();
+  const EpisodeResult without = run_episode_with(keep_controls, LinearSystem(m), s, {}, nullptr, {});
+  m.Q_final = (Matrix(2, 2) << 40.0, 0.0, 0.0, 10.0).finished();
+  const EpisodeResult with = run_episode_with(keep_controls, LinearSystem(m), s, {}, nullptr, {});
+  ASSERT_EQ(with.states, without.states);
+  const Vector xT = with.states.col(s.steps);
+  const double phi = 0.5 * xT.dot(m.Q_final * xT);
+  EXPECT_GT(phi, 1.0);
+  EXPECT_NEAR(with.running_cost - without.running_cost, phi, 1e-12 * phi);
+  double sum = 0;  // q(x) = ½ xᵀ Q x with Q = I
+  for (int t = 0; t < s.steps; ++t) sum += 0.5 * with.states.col(t).squaredNorm() * s.sampler.dt;
+  EXPECT_NEAR(with.running_cost, sum + phi, 1e-12 * (sum + phi));
+}
+
 
 // What the episode reports of its iterations, against a stand-in whose diagnostics are known:
 // iteration k reports k mod 3 NaN/−inf costs and an ESS of 2 + (7k mod 5). The episode sums
@@ -655,17 +642,10 @@ TEST(RunEpisode, ReportsWhatEachIterationDiagnosed) {
 TEST(RunEpisode, TheWorldStepsWithItsJumpScaling) {
   const LinearSystem system = small_linear_system();
   MpcSettings s = small_linear_settings();
-  const IterationFunction keep = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
-                                    const ControlSequence& U, std::uint64_t) {
-    IterationResult r;
-    r.controls = U;
-    r.weights.diagnostics.effective_sample_size = 1;
-    return r;
-  };
   s.true_noise.jump_scaling = JumpScaling::algorithm1;
-  const EpisodeResult a = run_episode_with(keep, system, s, {}, nullptr, {});
+  const EpisodeResult a = run_episode_with(keep_controls, system, s, {}, nullptr, {});
   s.true_noise.jump_scaling = JumpScaling::sde;
-  const EpisodeResult b = run_episode_with(keep, system, s, {}, nullptr, {});
+  const EpisodeResult b = run_episode_with(keep_controls, system, s, {}, nullptr, {});
   ASSERT_EQ(a.true_jumps, b.true_jumps);
   const auto first = std::find(a.true_jumps.begin(), a.true_jumps.end(), 1);
   ASSERT_NE(first, a.true_jumps.end()) << "no true jump in 20 steps at ν Δt = 0.2";

@@ -37,6 +37,12 @@ const nlohmann::json kEveryField = {
     {"jump_scaling", "sde"}, {"importance_noise", "brownian"}, {"seed", 1234},
     {"initial_state", {0.1, 0.2, 0.3, 0.4}}};
 
+Config every_field_with_controller(const char* controller) {
+  nlohmann::json j = kEveryField;
+  j["controller"] = controller;
+  return config_from_json(j);
+}
+
 }  // namespace
 
 TEST(SettingsLayer, SplitMix64IsThePublishedFunction) {
@@ -103,9 +109,7 @@ TEST(SettingsLayer, TheSamplerOfEachControllerAndTheStartState) {
   const CartPole cp;
   for (const char* controller : {"new", "old"}) {
     SCOPED_TRACE(controller);
-    nlohmann::json j = kEveryField;
-    j["controller"] = controller;
-    const Config c = config_from_json(j);
+    const Config c = every_field_with_controller(controller);
     const MpcSettings s = make_mpc_settings(c, cp, 2);
     const reference::Sampler sampler = controller_sampler(s, cp);
     // New samples jumps at ν Δt, old never; both explore with L = √(c Σ_D).
@@ -123,9 +127,7 @@ TEST(SettingsLayer, NoiseStreamsAreTheControllersAndTheWorlds) {
   const CartPole cp;
   for (const char* controller : {"new", "old"}) {
     SCOPED_TRACE(controller);
-    nlohmann::json j = kEveryField;
-    j["controller"] = controller;
-    const Config c = config_from_json(j);
+    const Config c = every_field_with_controller(controller);
     const MpcSettings s = make_mpc_settings(c, cp);
     const bool jump_aware = std::string(controller) == "new";
     const NoiseStream sampling = noise_stream(c, s, cp, "sampling");
