@@ -1,20 +1,23 @@
 # The command-line program.
-add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp reproduce.cpp provenance.cpp)
+add_library(mppi_jump_app STATIC config.cpp output.cpp bench.cpp statistics.cpp reproduce.cpp provenance.cpp
+            build_commit.cpp)
 target_include_directories(mppi_jump_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mppi_jump_app PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json
                       Boost::headers)
 # What `bench` reports as the build's flags.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type}} -ffp-contract=off" _flags)
-# The commit at configure time ("unknown" outside a git checkout; "-dirty" with local changes).
-execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
-                OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _git_status)
-if(NOT _git_status EQUAL 0 OR _commit STREQUAL "")
-  set(_commit "unknown")
-endif()
+# The commit, stamped at every build (not only when CMake configures): build_commit.hpp is
+# rewritten by cmake/build_commit.cmake when `git describe` changes.
+set(_commit_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/build_commit.hpp
+                 -P ${PROJECT_SOURCE_DIR}/cmake/build_commit.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${_commit_args})  # so that the first build has it
+add_custom_target(mppi_jump_build_commit COMMAND ${CMAKE_COMMAND} ${_commit_args}
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_commit.hpp VERBATIM)
+add_dependencies(mppi_jump_app mppi_jump_build_commit)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/build_info.hpp
   "#pragma once\n#define MPPI_JUMP_CXX_FLAGS \"${_flags}; kernels also -mavx2 or -mavx512f -mavx512dq, chosen at run time\"\n"
-  "#define MPPI_JUMP_VERSION \"${PROJECT_VERSION}\"\n#define MPPI_JUMP_GIT_COMMIT \"${_commit}\"\n#define MPPI_JUMP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
+  "#define MPPI_JUMP_VERSION \"${PROJECT_VERSION}\"\n#define MPPI_JUMP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"\n")
 # The shipped experiments (experiments/*.json) compiled in, so the program carries its own.
 set(_experiments "#pragma once\n")
 foreach(_name table1 table2)

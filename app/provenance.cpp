@@ -11,7 +11,7 @@ namespace mppi_jump::app {
 nlohmann::json provenance() {
   return {{"program", "mppi-jump"},
           {"version", MPPI_JUMP_VERSION},
-          {"commit", MPPI_JUMP_GIT_COMMIT},
+          {"commit", build_commit()},
           {"compiler", std::string("g++ ") + __VERSION__},
           {"flags", MPPI_JUMP_CXX_FLAGS},
           {"cpu", cpu_model()},

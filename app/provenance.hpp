@@ -6,6 +6,8 @@
 
 namespace mppi_jump::app {
 
+/// The commit this program was built from (git describe at build time; "unknown" outside git).
+const char* build_commit();
 nlohmann::json provenance();
 /// What every JSON output carries: provenance() with the implementation and the seed.
 nlohmann::json output_provenance(const std::string& implementation, unsigned long long seed);

@@ -661,7 +661,7 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
         folder.done[key] = record;
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         append_record(timing, {{"key", key}, {"seconds", seconds}, {"threads", omp_get_max_threads()},
-                               {"commit", MPPI_JUMP_GIT_COMMIT}});
+                               {"commit", build_commit()}});
         progress.tick();
       }
     }
@@ -863,7 +863,7 @@ Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::strin
 }
 
 std::string provenance_line() {
-  return std::string("commit ") + MPPI_JUMP_GIT_COMMIT + ", g++ " + __VERSION__ + ", flags `" + MPPI_JUMP_CXX_FLAGS +
+  return std::string("commit ") + build_commit() + ", g++ " + __VERSION__ + ", flags `" + MPPI_JUMP_CXX_FLAGS +
          "`, implementation optimized (bit-identical to reference/, tests/crosscheck)";
 }
 
