@@ -96,18 +96,43 @@ TEST(Experiments, ShippedOnesParseAndVaryWhatThePaperVaries) {
   for (const char* name : {"table1", "table2"}) {
     const Experiment e = parse_experiment(shipped_experiment(name));
     EXPECT_EQ(e.name, name);
-    EXPECT_EQ(e.trials, 100);
-    EXPECT_NE(e.seed, e.calibration_seed);
     // Every row is the same experiment but for ν, Σ_J (and M for Table II's extra rows).
     for (const auto& row : e.rows)
       for (const auto& [key, v] : row.settings.items())
         EXPECT_TRUE(key == "nu" || key == "sigma_j" || key == "samples") << name << " " << key;
+  }
+  // The compiled-in copies are the files in experiments/ (CMake re-reads them when they change).
+  for (const char* name : {"table1", "table2"}) {
+    std::ifstream in(std::string(MPPI_JUMP_EXPERIMENTS_DIR) + "/" + name + ".json");
+    ASSERT_TRUE(in) << name;
+    EXPECT_EQ(nlohmann::json::parse(in), shipped_experiment(name)) << name;
   }
   const Experiment t1 = parse_experiment(shipped_experiment("table1"));
   EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).sigma_j.diagonal,
             std::vector<double>{3.0});
   EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).controller, "old");
   EXPECT_EQ(trial_config(t1, t1.candidates[0], t1.rows[3], t1.controllers[1], 7).samples, 1000);
+}
+
+// Every experiment file in the repository (those run with --experiment too, such as Table II's
+// first calibration) parses: parse_experiment builds the settings of every candidate, row and
+// controller, so a typo or an out-of-range value is caught here, not hours into a run.
+TEST(Experiments, EveryFileInTheRepositoryParses) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(MPPI_JUMP_EXPERIMENTS_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    std::ifstream in(entry.path());
+    const Experiment e = parse_experiment(nlohmann::json::parse(in));
+    EXPECT_EQ(e.trials, 100) << entry.path();
+    EXPECT_NE(e.seed, e.calibration_seed) << entry.path();
+    std::set<std::string> names;
+    for (const auto& c : e.controllers) names.insert(c.name);
+    // Figures 1-6 and the McNemar column compare these two.
+    EXPECT_TRUE(names.count("new") && names.count("old")) << entry.path();
+    EXPECT_FALSE(e.rows.empty()) << entry.path();
+  }
+  EXPECT_GE(files, 3);
 }
 
 std::string error_of(const nlohmann::json& j) {
