@@ -10,7 +10,7 @@ its effective sample size (ESS) first falls below 1 % of M, and, at checkpoints 
 samples under both importance noises (`brownian`: ε alone in q̃ and δu; `combined`: Algorithm
 1's ε + ε_J). Non-jumping samples have the same S̃ under both, so any difference comes from the
 samples that jump. Prints, per checkpoint and noise: the ESS, how far the best jumping sample's
-S̃ lies below the best non-jumping one (in units of λ), the weight the jumping samples carry
+S and S̃ lie below the best non-jumping ones (in units of λ), the weight the jumping samples carry
 (against their share of M), the spread of S̃'s likelihood terms, the rms change of the nominal
 controls, and the largest |U| per channel. docs/reproduction/README.md quotes its output.
 Takes about a minute on 2 cores.
@@ -57,6 +57,7 @@ def main():
     p.add_argument("--row", type=int, default=0)
     p.add_argument("--candidate", type=int, help="calibration candidate (default: the one the results folder chose)")
     p.add_argument("--controller", default="new-brownian", help="a jump-aware controller of the experiment")
+    p.add_argument("--threshold", type=float, default=0.01, help="collapse: ESS below this share of M")
     p.add_argument("--results", default="docs/reproduction/table2",
                    help="the experiment's folder: the replay is checked against its record of this trial")
     a = p.parse_args()
@@ -79,21 +80,21 @@ def main():
         if not mine or mine[0]["running_cost"] != episode["running_cost"]:
             raise SystemExit(f"weight_collapse.py: the replay is not the trial recorded in {records}")
         print(f"(the replay equals the record of trial 0 in {records})")
-    below = np.flatnonzero(ess < 0.01 * M)
+    below = np.flatnonzero(ess < a.threshold * M)
     print(f"{experiment['name']} row {a.row} ({experiment['rows'][a.row]['label']}), {a.controller}, trial 0: "
           f"running cost {episode['running_cost']:.6g}, true jumps {episode['true_jump_count']}, median ESS "
-          f"{np.median(ess):.1f} of {M}, {np.mean(ess < 0.01 * M):.0%} of the steps below 1 % of M")
+          f"{np.median(ess):.1f} of {M}, {np.mean(ess < a.threshold * M):.0%} of the steps below {a.threshold:.0%} of M")
     if below.size == 0:
-        print("the ESS never falls below 1 % of M in this episode")
+        print(f"the ESS never falls below {a.threshold:.0%} of M in this episode")
         return
     first = int(below[0])
-    print(f"first step below 1 % of M: {first}; ESS over the 8 steps before and 4 after: "
+    print(f"first step below {a.threshold:.0%} of M: {first}; ESS over the 8 steps before and 4 after: "
           f"{np.round(ess[max(0, first - 8):first + 4]).astype(int).tolist()}")
     healthy = [k for k in (first // 4, first // 2, 3 * first // 4) if k > 0]
     steps = sorted(set(healthy + [k for k in range(first - 3, first + 1) if k > 0] + [first + 6]))
-    print("\n| step | noise | ESS | (min S̃ jumping − min S̃ not jumping)/λ | weight on jumping samples (share of M) "
+    print("\n| step | noise | ESS | (min S jumping − min S not jumping)/λ | (min S̃ jumping − min S̃ not jumping)/λ | weight on jumping samples (share of M) "
           "| std(S̃ − S)/λ | rms ΔU per channel | max |U| per channel |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as folder:
         for k in steps:
             x, U = checkpoint(a.program, s, k, folder)
@@ -104,8 +105,10 @@ def main():
                 likelihood = (cost - np.array(r["state_cost"])) / lam
                 jumped = np.array(r["jumps"]).any(axis=1)
                 du = np.array(r["controls_after"]) - np.array(r["controls_before"])
+                state = np.array(r["state_cost"])
+                gap_s = (state[jumped].min() - state[~jumped].min()) / lam if jumped.any() else float("nan")
                 gap = (cost[jumped].min() - cost[~jumped].min()) / lam if jumped.any() else float("nan")
-                print(f"| {k} | {noise} | {r['diagnostics']['effective_sample_size']:.1f} | {gap:+.2f} | "
+                print(f"| {k} | {noise} | {r['diagnostics']['effective_sample_size']:.1f} | {gap_s:+.2f} | {gap:+.2f} | "
                       f"{w[jumped].sum():.3f} ({jumped.mean():.3f}) | {likelihood.std():.2f} | {np.sqrt((du ** 2).mean(axis=0)).round(2).tolist()} | "
                       f"{np.abs(U).max(axis=0).round(2).tolist()} |")
 

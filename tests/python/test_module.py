@@ -9,6 +9,7 @@ import csv
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -292,3 +293,31 @@ def test_programs_compare_statistics_recomputed_from_planted_outcomes(tmp_path):
         assert out[controller]["mean_running_cost"] == pytest.approx(sum(cost[t, controller] for t in range(12)) / 12,
                                                                      rel=1e-12)
     assert out["new"]["successes"] != out["old"]["successes"]  # the planted table tells them apart
+
+
+def test_weight_collapse_script_replays_the_recorded_trial(tmp_path):
+    """scripts/weight_collapse.py (quoted in docs/reproduction/) composes a trial's settings as
+    reproduce does (its replay must equal the recorded trial, or it exits non-zero), and its
+    per-step rows repeat one iteration on the same samples under both noises (S, hence gap S,
+    cannot depend on the importance noise)."""
+    src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    experiment = os.path.join(src, "tests", "reproduce", "tiny_table2.json")
+    out = tmp_path / "results"
+    subprocess.run([BIN, "reproduce", "table2", "--experiment", experiment, "--trials", "1", "--out", str(out),
+                    "--no-figures"], check=True, capture_output=True)
+    script = os.path.join(src, "scripts", "weight_collapse.py")
+    r = subprocess.run([sys.executable, script, BIN, "--experiment", experiment, "--controller", "new", "--threshold", "0.9",
+                        "--results", str(out / "table2")], check=True, capture_output=True, text=True,
+                       env=dict(os.environ, PYTHONPATH=os.environ.get("PYTHONPATH", "")))
+    assert "the replay equals the record of trial 0" in r.stdout
+    rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| ") and "noise" not in line]
+    assert rows and len(rows) % 2 == 0
+    for brownian, combined in zip(rows[0::2], rows[1::2]):
+        assert brownian[1].strip() == "brownian" and combined[1].strip() == "combined"
+        assert brownian[0] == combined[0] and brownian[3] == combined[3]  # same step, same gap in S
+    # A settings composition that differs from reproduce's is caught: the other candidate's
+    # replay is not the recorded trial.
+    chosen = json.loads((out / "table2" / "summary.json").read_text())["chosen_candidate"]
+    bad = subprocess.run([sys.executable, script, BIN, "--experiment", experiment, "--controller", "new",
+                          "--candidate", str(1 - chosen), "--results", str(out / "table2")], capture_output=True, text=True)
+    assert bad.returncode != 0 and "is not the trial recorded" in bad.stderr
