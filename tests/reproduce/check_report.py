@@ -1,7 +1,12 @@
 #!/usr/bin/env python3
 """Recomputes every number of a `mppi-jump reproduce` report from its per-trial records.
 
-Usage: check_report.py OUT_DIR   (checks each OUT_DIR/<experiment>/ that has a report.md)
+Usage: check_report.py [--without-trajectories] OUT_DIR
+       (checks each OUT_DIR/<experiment>/ that has a report.md)
+
+--without-trajectories: where an experiment's trajectories/ folder is absent (a clean checkout
+of the committed results: the per-trial trajectories are not committed), Fig. 6's total
+variance is not recomputed, and the output says so; everything else is.
 
 Independent of app/reproduce.cpp: the Wilson interval, the exact McNemar test, the quantiles,
 the calibration rule (its choice), the new >= old and "perfect" verdicts, Fig. 6's total
@@ -16,6 +21,8 @@ import os
 import sys
 
 failures = []
+skipped = []
+WITHOUT_TRAJECTORIES = False
 
 
 def check(cond, what):
@@ -133,8 +140,12 @@ def check_experiment(d):
                   f"{d}: verdict {name} perfect")
 
     # Fig. 6: total variance from the kept trajectories (sample variance over trials).
+    kept_any = any(row.get("trajectories") for row in e["rows"])
+    no_trajectories = WITHOUT_TRAJECTORIES and kept_any and not os.path.isdir(os.path.join(d, "trajectories"))
+    if no_trajectories:
+        skipped.append(f"{d}: total variance (no trajectories/ folder)")
     for i, row in enumerate(e["rows"]):
-        if not row.get("trajectories"):
+        if not row.get("trajectories") or no_trajectories:
             continue
         for name in names:
             runs = []
@@ -171,7 +182,14 @@ def check_experiment(d):
 
 
 def main():
-    out = sys.argv[1]
+    global WITHOUT_TRAJECTORIES
+    args = sys.argv[1:]
+    if args and args[0] == "--without-trajectories":
+        WITHOUT_TRAJECTORIES = True
+        args = args[1:]
+    if len(args) != 1:
+        sys.exit(__doc__.split("\n\n")[1])
+    out = args[0]
     checked = 0
     for name in sorted(os.listdir(out)):
         d = os.path.join(out, name)
@@ -181,6 +199,8 @@ def main():
     check(checked > 0, f"no report in {out}")
     for f in failures:
         print("FAIL:", f)
+    for f in skipped:
+        print("not checked:", f)
     print(f"check_report: {checked} experiment(s), {len(failures)} failure(s)")
     return 1 if failures else 0
 
