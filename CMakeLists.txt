@@ -45,6 +45,8 @@ endif()
 
 add_subdirectory(reference)
 add_subdirectory(optimized)
+add_subdirectory(engine)
+add_subdirectory(experiment)
 add_subdirectory(app)
 option(MPPI_JUMP_PYTHON "Build the Python module mppi_jump (python/; needs pybind11-dev)" ON)
 if(MPPI_JUMP_PYTHON)
@@ -58,13 +60,14 @@ if(MPPI_JUMP_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# The CMake package: headers, libraries, the program; mppi_jump::reference and
-# mppi_jump::optimized for find_package(mppi_jump 0.2 CONFIG REQUIRED) (docs/packaging.md).
+# The CMake package: headers, libraries, the program; mppi_jump::reference,
+# mppi_jump::optimized, mppi_jump::engine and mppi_jump::experiment for find_package(mppi_jump 0.2 CONFIG REQUIRED) (docs/packaging.md).
 include(CMakePackageConfigHelpers)
 set(MPPI_JUMP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/mppi_jump CACHE STRING
     "Where the package's CMake files are installed (relative to the prefix)")
-install(DIRECTORY reference/include/mppi_jump optimized/include/mppi_jump DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS mppi_jump_reference mppi_jump_optimized EXPORT mppi_jumpTargets
+install(DIRECTORY reference/include/mppi_jump optimized/include/mppi_jump engine/include/mppi_jump
+                  experiment/include/mppi_jump DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS mppi_jump_reference mppi_jump_optimized mppi_jump_engine mppi_jump_experiment EXPORT mppi_jumpTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT mppi_jumpTargets NAMESPACE mppi_jump:: DESTINATION ${MPPI_JUMP_INSTALL_CMAKEDIR})

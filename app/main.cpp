@@ -18,19 +18,20 @@
 #include <optional>
 #include <unistd.h>
 
-#include "bench.hpp"
-#include "config.hpp"
+#include "mppi_jump/engine/benchmark.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/dynamics.hpp"
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
-#include "output.hpp"
-#include "provenance.hpp"
-#include "reproduce.hpp"
-#include "statistics.hpp"
+#include "mppi_jump/engine/files.hpp"
+#include "mppi_jump/engine/provenance.hpp"
+#include "mppi_jump/experiment/reproduce.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
 using namespace mppi_jump;
-using namespace mppi_jump::app;
+using namespace mppi_jump::engine;
+using namespace mppi_jump::experiment;
 using nlohmann::json;
 
 namespace {
@@ -60,82 +61,22 @@ struct SettingFlags {
 // (docs/performance.md: 40-50 times faster on 2 cores).
 std::string implementation = "optimized";
 
-void add_model_flags(CLI::App* cmd, SettingFlags& f) {
+// The settings flags of a command: the model's (and the controller's), from the one table.
+void add_setting_flags(CLI::App* cmd, SettingFlags& f, bool controller) {
   cmd->add_option("--config", f.config_file, "JSON file of settings (flags win over it)");
-  f.add(cmd, "system", "cartpole | quadrotor (default cartpole)");
-  f.add(cmd, "dt", "time step Δt [s]");
-  f.add(cmd, "sigma-d", "Σ_D, covariance of ε per unit time: a number (times I) or a comma list (diagonal)");
-  f.add(cmd, "nu", "jump rate ν [1/s]; ν·Δt must be < 1");
-  f.add(cmd, "sigma-j", "Σ_J, covariance of the jump marks: a number (times I) or a comma list (diagonal)");
-  f.add(cmd, "jump-scaling", "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2)");
-  f.add(cmd, "seed", "seed of every noise stream (a non-negative integer)");
-  f.add(cmd, "initial-state", "comma list of the n initial states (default: the task's)");
+  for (const SettingField& field : setting_fields())
+    if (field.group == SettingGroup::model || controller) {
+      std::string flag = field.key;
+      for (char& ch : flag)
+        if (ch == '_') ch = '-';
+      f.add(cmd, flag, field.help);
+    }
+  if (controller)
+    cmd->add_option("--implementation", implementation,
+                    "optimized (batched SIMD kernels, OpenMP threads; default) | reference (serial); bit-identical results");
 }
-
-void add_controller_flags(CLI::App* cmd, SettingFlags& f) {
-  add_model_flags(cmd, f);
-  f.add(cmd, "controller", "new (jump-aware sampling) | old (Gaussian-only sampling)");
-  f.add(cmd, "law", "is (information-theoretic, Eq. 36) | sg (stochastic gradient, Eq. 49)");
-  f.add(cmd, "importance-noise", "combined (jumps in q̃ and δu, Algorithm 1, default) | brownian (ε only, Section III)");
-  f.add(cmd, "samples", "M, sampled trajectories per iteration (>= 1)");
-  f.add(cmd, "horizon", "N, time steps in the horizon (>= 1)");
-  f.add(cmd, "lambda", "λ, temperature (> 0)");
-  f.add(cmd, "exploration", "c, the sampler uses covariance c·Σ_D (> 0)");
-  f.add(cmd, "alpha", "α₀, step size of the sg law (> 0)");
-  f.add(cmd, "alpha-decay", "γ in αᵏ = α₀/(1 + k/k₀)^γ (>= 0; 0 = constant)");
-  f.add(cmd, "alpha-offset", "k₀ in the step-size schedule (> 0)");
-  f.add(cmd, "steps", "episode length in control steps (>= 1)");
-  f.add(cmd, "iterations", "optimisation iterations per control step (>= 1)");
-  cmd->add_option("--implementation", implementation,
-                  "optimized (batched SIMD kernels, OpenMP threads; default) | reference (serial); bit-identical results");
-}
-
-double parse_double(const std::string& field, const std::string& text) {
-  const auto v = parse_number_list(field, text);
-  if (v.size() != 1) throw InvalidSetting(field, "must be one number (got " + quote_input(text) + ")");
-  return v[0];
-}
-
-int parse_int(const std::string& field, const std::string& text) {
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || v < -2147483647 || v > 2147483647)
-    throw InvalidSetting(field, "must be an integer in 1..2147483647 (got " + quote_input(text) + ")");
-  return static_cast<int>(v);
-}
-
-unsigned long long parse_seed(const std::string& text) {
-  std::size_t used = 0;
-  unsigned long long v = 0;
-  try {
-    if (!text.empty() && text[0] != '-') v = std::stoull(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size())
-    throw InvalidSetting("seed", "must be a non-negative integer below 2^64 (got " + quote_input(text) + ")");
-  return v;
-}
-
-// The key's iteration field (and k of the step size, a long long): 0..2^63 - 1.
-unsigned long long parse_iteration(const std::string& text) {
-  std::size_t used = 0;
-  unsigned long long v = 0;
-  try {
-    if (!text.empty() && text[0] >= '0' && text[0] <= '9') v = std::stoull(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || v > 9223372036854775807ull)
-    throw InvalidSetting("iteration", "must be an integer in 0..9223372036854775807 (got " + quote_input(text) + ")");
-  return v;
-}
-
+void add_model_flags(CLI::App* cmd, SettingFlags& f) { add_setting_flags(cmd, f, false); }
+void add_controller_flags(CLI::App* cmd, SettingFlags& f) { add_setting_flags(cmd, f, true); }
 
 // System defaults, then the JSON file, then the flags.
 Config resolve_config(const SettingFlags& f) {
@@ -145,28 +86,8 @@ Config resolve_config(const SettingFlags& f) {
     file = read_json_file(f.config_file);
   }
   Config c = config_from_json(file, f.given("system") ? f.values.at("system") : std::string());
-  auto text = [&](const std::string& field) -> const std::string* {
-    return f.given(field) ? &f.values.at(field) : nullptr;
-  };
-  if (auto* v = text("controller")) c.controller = *v;
-  if (auto* v = text("law")) c.law = *v;
-  if (auto* v = text("samples")) c.samples = parse_int("samples", *v);
-  if (auto* v = text("horizon")) c.horizon = parse_int("horizon", *v);
-  if (auto* v = text("steps")) c.steps = parse_int("steps", *v);
-  if (auto* v = text("iterations")) c.iterations = parse_int("iterations", *v);
-  if (auto* v = text("dt")) c.dt = parse_double("dt", *v);
-  if (auto* v = text("lambda")) c.lambda = parse_double("lambda", *v);
-  if (auto* v = text("exploration")) c.exploration = parse_double("exploration", *v);
-  if (auto* v = text("alpha")) c.alpha = parse_double("alpha", *v);
-  if (auto* v = text("alpha_decay")) c.alpha_decay = parse_double("alpha_decay", *v);
-  if (auto* v = text("alpha_offset")) c.alpha_offset = parse_double("alpha_offset", *v);
-  if (auto* v = text("nu")) c.nu = parse_double("nu", *v);
-  if (auto* v = text("sigma_d")) c.sigma_d = {parse_number_list("sigma_d", *v), {}};
-  if (auto* v = text("sigma_j")) c.sigma_j = {parse_number_list("sigma_j", *v), {}};
-  if (auto* v = text("jump_scaling")) c.jump_scaling = *v;
-  if (auto* v = text("importance_noise")) c.importance_noise = *v;
-  if (auto* v = text("seed")) c.seed = parse_seed(*v);
-  if (auto* v = text("initial_state")) c.initial_state = parse_number_list("initial_state", *v);
+  for (const SettingField& field : setting_fields())
+    if (field.key != std::string("system") && f.given(field.key)) apply_text(c, field, f.values.at(field.key));
   check_choices(c);
   return c;
 }

@@ -3,4 +3,4 @@
 # `mppi-jump bench` measures the same table; see docs/performance.md.
 find_package(benchmark REQUIRED)
 add_executable(mppi_jump_bench bench_iteration.cpp)
-target_link_libraries(mppi_jump_bench PRIVATE mppi_jump_app benchmark::benchmark_main)
+target_link_libraries(mppi_jump_bench PRIVATE mppi_jump::engine benchmark::benchmark_main)

@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
@@ -17,7 +17,7 @@ namespace {
 
 // The program's default sampler settings for each system (app/config.cpp).
 SamplerSettings program_defaults(const std::string& system) {
-  return app::make_mpc_settings(app::default_config(system), *app::make_system(system)).sampler;
+  return engine::make_mpc_settings(engine::default_config(system), *engine::make_system(system)).sampler;
 }
 SamplerSettings cartpole_settings() { return program_defaults("cartpole"); }
 SamplerSettings quadrotor_settings() { return program_defaults("quadrotor"); }

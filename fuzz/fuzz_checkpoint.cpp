@@ -5,10 +5,10 @@
 // (≤ 4096 sample-steps), it is resumed and run as `run` would, in one thread.
 #include <omp.h>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "fuzz_common.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
-#include "output.hpp"
+#include "mppi_jump/engine/files.hpp"
 
 using namespace mppi_jump;
 
@@ -21,17 +21,17 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return fuzz::expecting_invalid_setting([&] {
     auto in = fuzz::input_stream(data, size);
-    const nlohmann::json j = app::parse_json(in, "fuzz.json", "checkpoint");
+    const nlohmann::json j = engine::parse_json(in, "fuzz.json", "checkpoint");
     if (!j.is_object() || !j.contains("settings")) {
-      app::checkpoint_from_json(j, app::to_json(app::default_config("cartpole")), *app::make_system("cartpole"),
+      engine::checkpoint_from_json(j, engine::to_json(engine::default_config("cartpole")), *engine::make_system("cartpole"),
                                 500, 100, 1, "fuzz.json");
       return;
     }
-    const app::Config c = app::config_from_json(j["settings"]);
-    const auto system = app::make_system(c.system);
-    const MpcSettings settings = app::make_mpc_settings(c, *system);
-    app::check_memory(*system, c, false, false, false);
-    const EpisodeCheckpoint cp = app::checkpoint_from_json(j, app::to_json(c), *system, c.steps, c.horizon, c.iterations,
+    const engine::Config c = engine::config_from_json(j["settings"]);
+    const auto system = engine::make_system(c.system);
+    const MpcSettings settings = engine::make_mpc_settings(c, *system);
+    engine::check_memory(*system, c, false, false, false);
+    const EpisodeCheckpoint cp = engine::checkpoint_from_json(j, engine::to_json(c), *system, c.steps, c.horizon, c.iterations,
                                                            "fuzz.json");
     const double work = double(c.samples) * c.horizon * c.iterations * (c.steps - cp.next_step);
     if (work <= 4096) {

@@ -15,7 +15,7 @@ set(MPPI_JUMP_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "")
 pybind11_add_module(mppi_jump_python NO_EXTRAS module.cpp)
 set_target_properties(mppi_jump_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/mppi_jump)
-target_link_libraries(mppi_jump_python PRIVATE mppi_jump_app)
+target_link_libraries(mppi_jump_python PRIVATE mppi_jump::engine)
 target_compile_options(mppi_jump_python PRIVATE -Wall -Wextra)
 configure_file(mppi_jump/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/mppi_jump/__init__.py COPYONLY)
 

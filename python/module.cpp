@@ -1,6 +1,6 @@
 // mppi_jump._core: the Python module's compiled half (python/mppi_jump/__init__.py is the
-// other). It reads settings exactly as the program does (app::config_from_json, then
-// app::make_mpc_settings), calls the same library functions, and returns numpy arrays, so its
+// other). It reads settings exactly as the program does (engine::config_from_json, then
+// engine::make_mpc_settings), calls the same library functions, and returns numpy arrays, so its
 // numbers are the program's bit for bit (tests/python). Arrays are time-major: controls
 // (N, m), states (T+1, n), per-sample noise (M, N, p).
 #include <pybind11/eigen.h>
@@ -15,15 +15,15 @@
 #include <tuple>
 #include <vector>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
-#include "provenance.hpp"
-#include "statistics.hpp"
+#include "mppi_jump/engine/provenance.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
 namespace py = pybind11;
 using nlohmann::json;
@@ -118,24 +118,24 @@ class PythonSystem : public System {
 };
 
 // Settings: the JSON text of a dict (json.dumps on the Python side: floats round-trip).
-app::Config read_settings(const std::string& text, const System* user_system) {
+engine::Config read_settings(const std::string& text, const System* user_system) {
   json j;
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {
     throw InvalidSetting("config", std::string("is not valid JSON: ") + e.what());
   }
-  if (!user_system) return app::config_from_json(j);
+  if (!user_system) return engine::config_from_json(j);
   // A user's system: no defaults of its own, so the cart pole's stand in for what the dict
   // leaves out (say every setting for a system of another size).
   if (j.is_object()) j.erase("system");
-  app::Config c = app::config_from_json(j, "cartpole");
+  engine::Config c = engine::config_from_json(j, "cartpole");
   c.system = user_system->name();
   return c;
 }
 
 struct Resolved {
-  app::Config config;
+  engine::Config config;
   std::unique_ptr<System> owned;
   const System* system = nullptr;
 };
@@ -146,7 +146,7 @@ Resolved resolve(const std::string& settings, const System* user_system) {
   if (user_system) {
     r.system = user_system;
   } else {
-    r.owned = app::make_system(r.config.system);
+    r.owned = engine::make_system(r.config.system);
     r.system = r.owned.get();
   }
   return r;
@@ -176,16 +176,16 @@ py::array_t<double> per_sample(std::size_t samples, Eigen::Index steps, Eigen::I
 // JSON to Python objects (dict, list, float, ...), through Python's own json module.
 py::object to_python(const json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
-py::dict settings_dict(const app::Config& c) { return to_python(app::to_json(c)); }
+py::dict settings_dict(const engine::Config& c) { return to_python(engine::to_json(c)); }
 
 // mppi-jump update: one iteration of Algorithm 1 (sampling, Eq. 36 or 49, limits).
 py::dict update(const std::string& settings, const System* user_system, std::optional<Matrix> controls,
                 std::uint64_t iteration, const std::string& implementation) {
   const bool reference = use_reference(implementation);
   Resolved r = resolve(settings, user_system);
-  const app::Config& c = r.config;
+  const engine::Config& c = r.config;
   const System& system = *r.system;
-  const MpcSettings s = app::make_mpc_settings(c, system);
+  const MpcSettings s = engine::make_mpc_settings(c, system);
   ControlSequence U = system.control_init().replicate(1, c.horizon);
   if (controls) {
     if (controls->rows() != c.horizon || controls->cols() != system.control_dim())
@@ -194,8 +194,8 @@ py::dict update(const std::string& settings, const System* user_system, std::opt
                                            std::to_string(controls->rows()) + "x" + std::to_string(controls->cols()) + ")");
     U = controls->transpose();
   }
-  const Vector x = app::start_state(s, system);
-  const reference::Sampler sampler = app::controller_sampler(s, system);
+  const Vector x = engine::start_state(s, system);
+  const reference::Sampler sampler = engine::controller_sampler(s, system);
   IterationResult result;
   {
     py::gil_scoped_release release;
@@ -245,7 +245,7 @@ py::dict run(const std::string& settings, const System* user_system, std::uint64
   const bool reference = use_reference(implementation);
   Resolved r = resolve(settings, user_system);
   const System& system = *r.system;
-  const MpcSettings s = app::make_mpc_settings(r.config, system, trial);
+  const MpcSettings s = engine::make_mpc_settings(r.config, system, trial);
   EpisodeResult e;
   {
     py::gil_scoped_release release;
@@ -270,7 +270,7 @@ py::dict run(const std::string& settings, const System* user_system, std::uint64
   out["true_jump_count"] = jumps;
   out["nonfinite_samples"] = e.nonfinite_samples;
   out["min_effective_sample_size"] = e.min_effective_sample_size;
-  out["median_effective_sample_size"] = app::median(e.effective_sample_sizes);
+  out["median_effective_sample_size"] = engine::median(e.effective_sample_sizes);
   out["effective_sample_sizes"] = py::cast(e.effective_sample_sizes);
   return out;
 }
@@ -280,10 +280,10 @@ py::dict run(const std::string& settings, const System* user_system, std::uint64
 py::dict sample(const std::string& settings, const System* user_system, std::uint64_t iteration,
                 const std::string& stream) {
   Resolved r = resolve(settings, user_system);
-  const app::Config& c = r.config;
+  const engine::Config& c = r.config;
   const System& system = *r.system;
-  const MpcSettings s = app::make_mpc_settings(c, system);
-  const app::NoiseStream plan = app::noise_stream(c, s, system, stream);
+  const MpcSettings s = engine::make_mpc_settings(c, system);
+  const engine::NoiseStream plan = engine::noise_stream(c, s, system, stream);
   const NoiseSource& source = plan.source;
   const int samples = plan.samples, steps = plan.steps;
   const Eigen::Index p = system.diffusion_dim(), q = system.jump_dim();
@@ -365,10 +365,10 @@ optionally control_lower/upper/init and noise_channels_constant. Slow: every cal
   m.def("run", &python::run, py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"));
   m.def("sample", &python::sample, py::arg("settings"), py::arg("system"), py::arg("iteration"), py::arg("stream"));
   m.def("default_settings", [](const std::string& system) {
-    return python::to_python(app::to_json(app::default_config(system)));
+    return python::to_python(engine::to_json(engine::default_config(system)));
   });
-  m.def("wilson_interval", &app::wilson_interval);
-  m.def("mcnemar_p_value", &app::mcnemar_p_value);
-  m.def("median", &app::median);
-  m.def("provenance", [] { return python::to_python(app::provenance()); });
+  m.def("wilson_interval", &engine::wilson_interval);
+  m.def("mcnemar_p_value", &engine::mcnemar_p_value);
+  m.def("median", &engine::median);
+  m.def("provenance", [] { return python::to_python(engine::provenance()); });
 }

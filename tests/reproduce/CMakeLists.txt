@@ -3,7 +3,7 @@
 # refusal of mixed arguments, GNU parallel shards + merge, figures.
 include(GoogleTest)
 add_executable(reproduce_tests test_reproduce_rules.cpp)
-target_link_libraries(reproduce_tests PRIVATE mppi_jump_app GTest::gtest_main)
+target_link_libraries(reproduce_tests PRIVATE mppi_jump::experiment GTest::gtest_main)
 target_compile_definitions(reproduce_tests PRIVATE MPPI_JUMP_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/experiments")
 gtest_discover_tests(reproduce_tests PROPERTIES LABELS reproduce)
 

@@ -9,12 +9,13 @@
 #include <set>
 #include <unistd.h>
 
-#include "reproduce.hpp"
+#include "mppi_jump/experiment/reproduce.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
 using namespace mppi_jump;
-using namespace mppi_jump::app;
+using namespace mppi_jump::engine;
+using namespace mppi_jump::experiment;
 
 namespace {
 

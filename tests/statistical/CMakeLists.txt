@@ -14,6 +14,6 @@ add_executable(statistical_tests
   test_trial_independence.cpp
 )
 target_link_libraries(statistical_tests PRIVATE mppi_jump::test_support mppi_jump::reference mppi_jump::optimized
-                      mppi_jump_app GTest::gtest_main)
+                      mppi_jump::engine GTest::gtest_main)
 target_compile_options(statistical_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(statistical_tests PROPERTIES LABELS statistical DISCOVERY_TIMEOUT 60)

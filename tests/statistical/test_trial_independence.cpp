@@ -6,13 +6,13 @@
 
 #include <cmath>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/rollout.hpp"
 #include "mppi_jump_test/statistical_test.hpp"
 
 using namespace mppi_jump;
-using namespace mppi_jump::app;
+using namespace mppi_jump::engine;
 using namespace mppi_jump::test;
 
 namespace {

@@ -32,13 +32,13 @@ gtest_discover_tests(bad_input_battery_tests PROPERTIES LABELS unit TIMEOUT 60)
 
 # The statistics `compare` prints (app/statistics.cpp), against known values and exact sums.
 add_executable(compare_statistics_tests test_compare_statistics.cpp)
-target_link_libraries(compare_statistics_tests PRIVATE mppi_jump_app rapidcheck rapidcheck_gtest GTest::gtest_main)
+target_link_libraries(compare_statistics_tests PRIVATE mppi_jump::engine rapidcheck rapidcheck_gtest GTest::gtest_main)
 gtest_discover_tests(compare_statistics_tests PROPERTIES LABELS unit
                      ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=300 verbose_progress=0")
 
 # The settings layer (app/config.cpp): a config with every key away from its default, through
 # config_from_json and make_mpc_settings, against values written in the test (issue 9).
 add_executable(settings_layer_tests test_settings_layer.cpp)
-target_link_libraries(settings_layer_tests PRIVATE mppi_jump_app GTest::gtest_main)
+target_link_libraries(settings_layer_tests PRIVATE mppi_jump::engine GTest::gtest_main)
 gtest_discover_tests(settings_layer_tests PROPERTIES LABELS unit)
 target_include_directories(unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp

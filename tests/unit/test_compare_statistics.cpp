@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "statistics.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
-using namespace mppi_jump::app;
+using namespace mppi_jump::engine;
 
 TEST(CompareStatistics, McNemarKnownValues) {
   EXPECT_DOUBLE_EQ(mcnemar_p_value(5, 0), 0.0625);   // 2 · 2⁻⁵

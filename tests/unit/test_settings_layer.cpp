@@ -11,13 +11,13 @@
 #include <set>
 #include <utility>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
 
 using namespace mppi_jump;
-using namespace mppi_jump::app;
+using namespace mppi_jump::engine;
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "bench.hpp"
+#include "mppi_jump/engine/benchmark.hpp"
 
 #include <omp.h>
 
@@ -12,21 +12,10 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
-#include "build_info.hpp"
-#include "config.hpp"
+#include "mppi_jump/engine/provenance.hpp"
+#include "mppi_jump/engine/settings.hpp"
 
-namespace mppi_jump::app {
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  return "unknown";
-}
+namespace mppi_jump::engine {
 
 namespace {
 
@@ -127,7 +116,7 @@ nlohmann::json run_benchmarks(const BenchOptions& options) {
                             {"vector_lanes_double", optimized::vector_lanes()},
                             {"available_instruction_sets", optimized::available_instruction_sets()},
                             {"compiler", std::string("g++ ") + __VERSION__},
-                            {"flags", MPPI_JUMP_CXX_FLAGS}};
+                            {"flags", build_flags()}};
   return {{"machine", machine},
           {"settings", {{"repetitions", options.repetitions}, {"quick", options.quick},
                         {"statistic", "median over repetitions of the mean wall time per iteration"}}},
@@ -153,4 +142,4 @@ void print_benchmarks(const nlohmann::json& report) {
   }
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

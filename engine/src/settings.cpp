@@ -1,4 +1,4 @@
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 Matrix CovarianceSpec::resolve(const std::string& field, Eigen::Index size) const {
   Matrix m;
@@ -235,34 +235,127 @@ CovarianceSpec covariance_from_json(const nlohmann::json& j, const std::string& 
 
 }  // namespace
 
+// The settings, in the order of the program's help (the model's, then the controller's).
+const std::vector<SettingField>& setting_fields() {
+  using G = SettingGroup;
+  static const std::vector<SettingField> fields = {
+      {"system", G::model, &Config::system, "cartpole | quadrotor (default cartpole)", {"cartpole", "quadrotor"}},
+      {"dt", G::model, &Config::dt, "time step Δt [s]", {}},
+      {"sigma_d", G::model, &Config::sigma_d,
+       "Σ_D, covariance of ε per unit time: a number (times I) or a comma list (diagonal)", {}},
+      {"nu", G::model, &Config::nu, "jump rate ν [1/s]; ν·Δt must be < 1", {}},
+      {"sigma_j", G::model, &Config::sigma_j,
+       "Σ_J, covariance of the jump marks: a number (times I) or a comma list (diagonal)", {}},
+      {"jump_scaling", G::model, &Config::jump_scaling,
+       "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2)", {"algorithm1", "sde"}},
+      {"seed", G::model, &Config::seed, "seed of every noise stream (a non-negative integer)", {}},
+      {"initial_state", G::model, &Config::initial_state, "comma list of the n initial states (default: the task's)", {}},
+      {"controller", G::controller, &Config::controller, "new (jump-aware sampling) | old (Gaussian-only sampling)",
+       {"new", "old"}},
+      {"law", G::controller, &Config::law, "is (information-theoretic, Eq. 36) | sg (stochastic gradient, Eq. 49)",
+       {"is", "sg"}},
+      {"importance_noise", G::controller, &Config::importance_noise,
+       "combined (jumps in q̃ and δu, Algorithm 1, default) | brownian (ε only, Section III)", {"combined", "brownian"}},
+      {"samples", G::controller, &Config::samples, "M, sampled trajectories per iteration (>= 1)", {}},
+      {"horizon", G::controller, &Config::horizon, "N, time steps in the horizon (>= 1)", {}},
+      {"lambda", G::controller, &Config::lambda, "λ, temperature (> 0)", {}},
+      {"exploration", G::controller, &Config::exploration, "c, the sampler uses covariance c·Σ_D (> 0)", {}},
+      {"alpha", G::controller, &Config::alpha, "α₀, step size of the sg law (> 0)", {}},
+      {"alpha_decay", G::controller, &Config::alpha_decay, "γ in αᵏ = α₀/(1 + k/k₀)^γ (>= 0; 0 = constant)", {}},
+      {"alpha_offset", G::controller, &Config::alpha_offset, "k₀ in the step-size schedule (> 0)", {}},
+      {"steps", G::controller, &Config::steps, "episode length in control steps (>= 1)", {}},
+      {"iterations", G::controller, &Config::iterations, "optimisation iterations per control step (>= 1)", {}},
+  };
+  return fields;
+}
+
+const SettingField* find_setting(const std::string& key) {
+  for (const SettingField& f : setting_fields())
+    if (key == f.key) return &f;
+  return nullptr;
+}
+
+namespace {
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+}  // namespace
+
 void apply_json(Config& c, const nlohmann::json& json, const std::string& where) {
   if (!json.is_object())
     throw InvalidSetting(where.empty() ? "config" : where,
                          "must be a JSON object (got " + std::string(json.type_name()) + ")");
   for (const auto& [name, v] : json.items()) {
     const std::string key = where.empty() ? name : where + "." + name;
-    if (name == "system") c.system = json_string(v, key);
-    else if (name == "controller") c.controller = json_string(v, key);
-    else if (name == "law") c.law = json_string(v, key);
-    else if (name == "samples") c.samples = json_int(v, key);
-    else if (name == "horizon") c.horizon = json_int(v, key);
-    else if (name == "steps") c.steps = json_int(v, key);
-    else if (name == "iterations") c.iterations = json_int(v, key);
-    else if (name == "dt") c.dt = json_number(v, key);
-    else if (name == "lambda") c.lambda = json_number(v, key);
-    else if (name == "exploration") c.exploration = json_number(v, key);
-    else if (name == "alpha") c.alpha = json_number(v, key);
-    else if (name == "alpha_decay") c.alpha_decay = json_number(v, key);
-    else if (name == "alpha_offset") c.alpha_offset = json_number(v, key);
-    else if (name == "sigma_d") c.sigma_d = covariance_from_json(v, key);
-    else if (name == "sigma_j") c.sigma_j = covariance_from_json(v, key);
-    else if (name == "nu") c.nu = json_number(v, key);
-    else if (name == "jump_scaling") c.jump_scaling = json_string(v, key);
-    else if (name == "importance_noise") c.importance_noise = json_string(v, key);
-    else if (name == "seed") c.seed = json_uint64(v, key);
-    else if (name == "initial_state") c.initial_state = json_number_list(v, key);
-    else throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
+    const SettingField* field = find_setting(name);
+    if (!field) throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");
+    std::visit(Overloaded{[&](std::string Config::*m) { c.*m = json_string(v, key); },
+                          [&](int Config::*m) { c.*m = json_int(v, key); },
+                          [&](double Config::*m) { c.*m = json_number(v, key); },
+                          [&](CovarianceSpec Config::*m) { c.*m = covariance_from_json(v, key); },
+                          [&](unsigned long long Config::*m) { c.*m = json_uint64(v, key); },
+                          [&](std::vector<double> Config::*m) { c.*m = json_number_list(v, key); }},
+               field->member);
   }
+}
+
+void apply_text(Config& c, const SettingField& field, const std::string& text) {
+  const std::string key = field.key;
+  std::visit(Overloaded{[&](std::string Config::*m) { c.*m = text; },
+                        [&](int Config::*m) { c.*m = parse_int(key, text); },
+                        [&](double Config::*m) { c.*m = parse_double(key, text); },
+                        [&](CovarianceSpec Config::*m) { c.*m = {parse_number_list(key, text), {}}; },
+                        [&](unsigned long long Config::*m) { c.*m = parse_seed(text); },
+                        [&](std::vector<double> Config::*m) { c.*m = parse_number_list(key, text); }},
+             field.member);
+}
+
+double parse_double(const std::string& field, const std::string& text) {
+  const auto v = parse_number_list(field, text);
+  if (v.size() != 1) throw InvalidSetting(field, "must be one number (got " + quote_input(text) + ")");
+  return v[0];
+}
+
+int parse_int(const std::string& field, const std::string& text) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v < -2147483647 || v > 2147483647)
+    throw InvalidSetting(field, "must be an integer in 1..2147483647 (got " + quote_input(text) + ")");
+  return static_cast<int>(v);
+}
+
+unsigned long long parse_seed(const std::string& text) {
+  std::size_t used = 0;
+  unsigned long long v = 0;
+  try {
+    if (!text.empty() && text[0] != '-') v = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw InvalidSetting("seed", "must be a non-negative integer below 2^64 (got " + quote_input(text) + ")");
+  return v;
+}
+
+unsigned long long parse_iteration(const std::string& text) {
+  std::size_t used = 0;
+  unsigned long long v = 0;
+  try {
+    if (!text.empty() && text[0] >= '0' && text[0] <= '9') v = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v > 9223372036854775807ull)
+    throw InvalidSetting("iteration", "must be an integer in 0..9223372036854775807 (got " + quote_input(text) + ")");
+  return v;
 }
 
 Config config_from_json(const nlohmann::json& json, const std::string& system) {
@@ -394,22 +487,19 @@ NoiseStream noise_stream(const Config& c, const MpcSettings& settings, const Sys
 }
 
 nlohmann::json to_json(const Config& c) {
-  auto cov = [](const CovarianceSpec& s) -> nlohmann::json {
-    if (!s.full.empty()) return s.full;
-    if (s.diagonal.size() == 1) return s.diagonal[0];
-    return s.diagonal;
-  };
-  nlohmann::json j = {{"system", c.system},       {"controller", c.controller},
-                      {"law", c.law},             {"samples", c.samples},
-                      {"horizon", c.horizon},     {"steps", c.steps},
-                      {"iterations", c.iterations}, {"dt", c.dt},
-                      {"lambda", c.lambda},       {"exploration", c.exploration},
-                      {"alpha", c.alpha},         {"alpha_decay", c.alpha_decay},
-                      {"alpha_offset", c.alpha_offset}, {"sigma_d", cov(c.sigma_d)},
-                      {"sigma_j", cov(c.sigma_j)}, {"nu", c.nu},
-                      {"jump_scaling", c.jump_scaling}, {"importance_noise", c.importance_noise},
-                      {"seed", c.seed}};
-  if (!c.initial_state.empty()) j["initial_state"] = c.initial_state;
+  nlohmann::json j = nlohmann::json::object();
+  for (const SettingField& f : setting_fields())
+    std::visit(Overloaded{[&](CovarianceSpec Config::*m) {
+                            const CovarianceSpec& s = c.*m;
+                            if (!s.full.empty()) j[f.key] = s.full;
+                            else if (s.diagonal.size() == 1) j[f.key] = s.diagonal[0];
+                            else j[f.key] = s.diagonal;
+                          },
+                          [&](std::vector<double> Config::*m) {
+                            if (!(c.*m).empty()) j[f.key] = c.*m;  // empty: the system's default
+                          },
+                          [&](auto m) { j[f.key] = c.*m; }},
+               f.member);
   return j;
 }
 
@@ -461,4 +551,4 @@ void check_memory(const System& system, const Config& c, bool records, bool trac
   }
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

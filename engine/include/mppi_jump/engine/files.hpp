@@ -11,7 +11,7 @@
 
 #include "mppi_jump/mpc.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 // Writes `path` atomically: `write` fills a stream; on any error nothing is left behind.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
@@ -88,4 +88,4 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& json, const nlohman
 void write_episode_csv(std::ostream& out, const System& system, const EpisodeResult& episode,
                        double dt);
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -1,4 +1,4 @@
-#include "output.hpp"
+#include "mppi_jump/engine/files.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -9,10 +9,10 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/validation.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
@@ -423,4 +423,4 @@ PairedSummary paired_summary(const nlohmann::json& trials, int count) {
   return s;
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -1,4 +1,4 @@
-#include "reproduce.hpp"
+#include "mppi_jump/experiment/reproduce.hpp"
 
 #include <fcntl.h>
 #include <omp.h>
@@ -17,16 +17,17 @@
 #include <sstream>
 #include <type_traits>
 
-#include "build_info.hpp"
 #include "experiments.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
-#include "output.hpp"
-#include "provenance.hpp"
-#include "statistics.hpp"
+#include "mppi_jump/engine/files.hpp"
+#include "mppi_jump/engine/provenance.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::experiment {
+
+using namespace mppi_jump::engine;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -863,7 +864,7 @@ Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::strin
 }
 
 std::string provenance_line() {
-  return std::string("commit ") + build_commit() + ", g++ " + __VERSION__ + ", flags `" + MPPI_JUMP_CXX_FLAGS +
+  return std::string("commit ") + build_commit() + ", g++ " + __VERSION__ + ", flags `" + build_flags() +
          "`, implementation optimized (bit-identical to reference/, tests/crosscheck)";
 }
 
@@ -1262,7 +1263,7 @@ std::string figure_script() {
     const fs::path installed = exe.parent_path().parent_path() / "share" / "mppi_jump" / "figures.py";
     if (fs::exists(installed, ec)) return installed.string();
   }
-  return std::string(MPPI_JUMP_SOURCE_DIR) + "/scripts/figures.py";
+  return std::string(source_dir()) + "/scripts/figures.py";
 }
 
 void draw_figures(const fs::path& out) {
@@ -1434,4 +1435,4 @@ int run_reproduce(const ReproduceOptions& o) {
   return 0;
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::experiment

@@ -1,12 +1,28 @@
-#include "provenance.hpp"
+#include "mppi_jump/engine/provenance.hpp"
 
 #include <omp.h>
 
-#include "bench.hpp"
+#include <fstream>
 #include "build_info.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  return "unknown";
+}
+
+const char* build_flags() { return MPPI_JUMP_CXX_FLAGS; }
+
+const char* source_dir() { return MPPI_JUMP_SOURCE_DIR; }
+
 
 nlohmann::json provenance() {
   return {{"program", "mppi-jump"},
@@ -42,4 +58,4 @@ std::string version_text() {
   return s;
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -4,7 +4,7 @@
 #include <utility>
 #include <vector>
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 /// Exact two-sided McNemar test on the discordant pairs (b: only new succeeded, c: only old):
 /// 2·P(X ≤ min(b, c)) for X ~ Binomial(b + c, ½), capped at 1; 1 when b + c = 0.
@@ -18,4 +18,4 @@ std::pair<double, double> wilson_interval(int successes, int trials);
 double quantile(std::vector<double> values, double q);
 inline double median(const std::vector<double>& values) { return quantile(values, 0.5); }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

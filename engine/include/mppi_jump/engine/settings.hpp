@@ -1,10 +1,12 @@
 #pragma once
-// Settings of the mppi-jump program: per-system defaults, then a JSON file, then flags
-// (flags win). Every value is checked; errors name the field and what is allowed.
+// Settings of every front end (the program, the Python module, reproduce): per-system
+// defaults, then a JSON object, then flags (flags win). Every value is checked; errors name
+// the field and what is allowed. The fields are declared once, in setting_fields().
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -12,7 +14,7 @@
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/system.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 // A covariance given as a number (σ²·I), a diagonal list, or a full matrix (JSON only).
 struct CovarianceSpec {
@@ -34,6 +36,38 @@ struct Config {
   unsigned long long seed = 1;
   std::vector<double> initial_state;  // empty: the system's default
 };
+
+// One setting of Config: its key (the JSON and Python key; the program's flag is --key with '-'
+// for '_'), where it lives, which commands take it as a flag and its help text. JSON in and out,
+// the flags and their help, the Python module's keys and the fuzz dictionary's check all read
+// this one table (settings.cpp), so a new setting is one row there and one member above.
+enum class SettingGroup {
+  model,      // the system and its noise: every command that builds the system
+  controller  // the controller: run, compare, sample, update
+};
+struct SettingField {
+  const char* key;
+  SettingGroup group;
+  // The member and, by its type, how values are read: a name (string), an integer (int), a
+  // number (double), a covariance, a seed (unsigned 64-bit) or a list of numbers.
+  std::variant<std::string Config::*, int Config::*, double Config::*, CovarianceSpec Config::*,
+               unsigned long long Config::*, std::vector<double> Config::*>
+      member;
+  const char* help;
+  std::vector<const char*> choices;  // the names a string setting allows (empty: any)
+};
+const std::vector<SettingField>& setting_fields();
+// The field of `key`, or nullptr.
+const SettingField* find_setting(const std::string& key);
+// Sets `field` of `config` from a flag's text ("0.5", "1,2,3", "new"); errors name the key.
+void apply_text(Config& config, const SettingField& field, const std::string& text);
+
+// Text readers of the flags (errors name `field` and the allowed range, quoting the input).
+double parse_double(const std::string& field, const std::string& text);
+int parse_int(const std::string& field, const std::string& text);
+unsigned long long parse_seed(const std::string& text);
+// The key's iteration field (and k of the step size, a long long): 0..2^63 - 1.
+unsigned long long parse_iteration(const std::string& text);
 
 // The defaults for a system (cartpole or quadrotor); throws InvalidSetting for another name.
 Config default_config(const std::string& system);
@@ -119,4 +153,4 @@ void check_memory(const System& system, const Config& config, bool records, bool
 
 nlohmann::json to_json(const Config& config);
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -5,10 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace mppi_jump::app {
-
-/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere).
-std::string cpu_model();
+namespace mppi_jump::engine {
 
 struct BenchOptions {
   int repetitions = 3;          // median over this many measurements
@@ -20,4 +17,4 @@ struct BenchOptions {
 nlohmann::json run_benchmarks(const BenchOptions& options);
 void print_benchmarks(const nlohmann::json& report);
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -1,10 +1,10 @@
-#include "statistics.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
 #include <algorithm>
 #include <boost/math/distributions/binomial.hpp>
 #include <cmath>
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
 double mcnemar_p_value(int b, int c) {
   const int n = b + c;
@@ -32,4 +32,4 @@ double quantile(std::vector<double> values, double q) {
   return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
 }
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -4,8 +4,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace mppi_jump::app {
+namespace mppi_jump::engine {
 
+/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere).
+std::string cpu_model();
+/// The compiler flags of this build (and the kernels' extra ones).
+const char* build_flags();
+/// The source tree this build was configured from (where scripts/figures.py is found).
+const char* source_dir();
 /// The commit this program was built from (git describe at build time; "unknown" outside git).
 const char* build_commit();
 nlohmann::json provenance();
@@ -17,4 +23,4 @@ std::string csv_provenance(const std::string& implementation, unsigned long long
 /// The text of `mppi-jump --version`.
 std::string version_text();
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::engine

@@ -8,10 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config.hpp"
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/system.hpp"
 
-namespace mppi_jump::app {
+namespace mppi_jump::experiment {
+
+using engine::Config;
 
 /// Cart pole (Table I, Fig. 1): the paper's failure is losing the balance after a noise spike.
 /// Balanced = within `balance_angle` of upright for `hold_time` seconds without a break; a trial
@@ -80,4 +82,4 @@ struct ReproduceOptions {
 /// Runs what `options` asks for; returns the exit status. Throws InvalidSetting on bad input.
 int run_reproduce(const ReproduceOptions& options);
 
-}  // namespace mppi_jump::app
+}  // namespace mppi_jump::experiment

@@ -1,0 +1,24 @@
+# Experiments (mppi_jump::experiment): experiment files, success rules, trials, the results
+# folder, schedule and shards, calibration, the report and merge (`mppi-jump reproduce`, and the
+# Python module's reproduce helpers). Built on the engine; installed with the package.
+add_library(mppi_jump_experiment
+  src/reproduce.cpp
+)
+add_library(mppi_jump::experiment ALIAS mppi_jump_experiment)
+set_target_properties(mppi_jump_experiment PROPERTIES EXPORT_NAME experiment)
+target_include_directories(mppi_jump_experiment PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mppi_jump_experiment PUBLIC mppi_jump::engine)
+target_compile_options(mppi_jump_experiment PRIVATE -Wall -Wextra)
+
+# The shipped experiments (experiments/*.json) compiled in, so the program carries its own.
+set(_experiments "#pragma once\n")
+foreach(_name table1 table2)
+  set(_file ${PROJECT_SOURCE_DIR}/experiments/${_name}.json)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
+  file(READ ${_file} _text)
+  string(APPEND _experiments "inline constexpr const char* kExperiment${_name}_raw = R\"mppijson(${_text})mppijson\";\n")
+endforeach()
+string(APPEND _experiments "#define kExperimentTable1 kExperimenttable1_raw\n#define kExperimentTable2 kExperimenttable2_raw\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/experiments.hpp "${_experiments}")
+target_include_directories(mppi_jump_experiment PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
