@@ -9,6 +9,8 @@ add_library(mppi_jump_engine
   src/provenance.cpp
   src/build_commit.cpp
   src/benchmark.cpp
+  src/operations.cpp
+  src/records.cpp
 )
 add_library(mppi_jump::engine ALIAS mppi_jump_engine)
 set_target_properties(mppi_jump_engine PROPERTIES EXPORT_NAME engine)

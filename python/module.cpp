@@ -15,6 +15,7 @@
 #include <tuple>
 #include <vector>
 
+#include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/linear.hpp"
@@ -152,12 +153,6 @@ Resolved resolve(const std::string& settings, const System* user_system) {
   return r;
 }
 
-bool use_reference(const std::string& implementation) {
-  if (implementation != "reference" && implementation != "optimized")
-    throw InvalidSetting("implementation", "must be reference or optimized (got '" + implementation + "')");
-  return implementation == "reference";
-}
-
 py::array_t<double> time_major(const Matrix& m) { return py::cast(Matrix(m.transpose())); }
 
 // (M, N, k) from M matrices of k x N.
@@ -181,12 +176,12 @@ py::dict settings_dict(const engine::Config& c) { return to_python(engine::to_js
 // mppi-jump update: one iteration of Algorithm 1 (sampling, Eq. 36 or 49, limits).
 py::dict update(const std::string& settings, const System* user_system, std::optional<Matrix> controls,
                 std::uint64_t iteration, const std::string& implementation) {
-  const bool reference = use_reference(implementation);
+  const engine::Implementation& chosen = engine::find_implementation(implementation);
   Resolved r = resolve(settings, user_system);
   const engine::Config& c = r.config;
   const System& system = *r.system;
   const MpcSettings s = engine::make_mpc_settings(c, system);
-  ControlSequence U = system.control_init().replicate(1, c.horizon);
+  std::optional<ControlSequence> U;
   if (controls) {
     if (controls->rows() != c.horizon || controls->cols() != system.control_dim())
       throw InvalidSetting("controls", "must be a horizon x m array (" + std::to_string(c.horizon) + "x" +
@@ -194,14 +189,14 @@ py::dict update(const std::string& settings, const System* user_system, std::opt
                                            std::to_string(controls->rows()) + "x" + std::to_string(controls->cols()) + ")");
     U = controls->transpose();
   }
-  const Vector x = engine::start_state(s, system);
-  const reference::Sampler sampler = engine::controller_sampler(s, system);
-  IterationResult result;
+  engine::UpdateOutcome u;
+  double free_energy = 0;
   {
     py::gil_scoped_release release;
-    result = (reference ? reference::optimize_control_sequence : optimized::optimize_control_sequence)(
-        system, sampler, s.law, s.step_size.at(static_cast<long long>(iteration)), x, U, iteration);
+    u = engine::one_update(c, s, system, chosen, U ? &*U : nullptr, iteration);
+    free_energy = engine::free_energy_estimate(c, system, u.result);
   }
+  const IterationResult& result = u.result;
   const std::size_t M = result.samples.size();
   const Eigen::Index N = c.horizon;
   Vector state_cost(static_cast<Eigen::Index>(M)), importance_cost(static_cast<Eigen::Index>(M));
@@ -218,13 +213,12 @@ py::dict update(const std::string& settings, const System* user_system, std::opt
   diagnostics["infinite_costs"] = d.infinite_costs;
   diagnostics["min_cost"] = d.min_cost;
   diagnostics["effective_sample_size"] = d.effective_sample_size;
-  diagnostics["free_energy_estimate"] = reference::importance_sampled_free_energy(
-      importance_cost, c.lambda, c.exploration, c.horizon, system.diffusion_dim());
+  diagnostics["free_energy_estimate"] = free_energy;
   py::dict out;
   out["settings"] = settings_dict(c);
   out["iteration"] = iteration;
-  out["initial_state"] = py::cast(x);
-  out["controls_before"] = time_major(U);
+  out["initial_state"] = py::cast(u.initial_state);
+  out["controls_before"] = time_major(u.controls_before);
   out["controls_after"] = time_major(result.controls);
   out["diagnostics"] = diagnostics;
   out["weights"] = py::cast(result.weights.weights);
@@ -239,22 +233,11 @@ py::dict update(const std::string& settings, const System* user_system, std::opt
   return out;
 }
 
-// mppi-jump run: one closed-loop episode (Algorithm 1) of trial `trial`.
-py::dict run(const std::string& settings, const System* user_system, std::uint64_t trial,
-             const std::string& implementation) {
-  const bool reference = use_reference(implementation);
-  Resolved r = resolve(settings, user_system);
-  const System& system = *r.system;
-  const MpcSettings s = engine::make_mpc_settings(r.config, system, trial);
-  EpisodeResult e;
-  {
-    py::gil_scoped_release release;
-    e = reference ? reference::run_episode(system, s) : optimized::run_episode(system, s);
-  }
-  long long jumps = 0;
-  for (char j : e.true_jumps) jumps += j;
+// An episode as the Python module returns it (run, and each of compare's episodes).
+py::dict episode_dict(const engine::Config& config, const System& system, std::uint64_t trial, const EpisodeResult& e) {
+  const engine::EpisodeSummary summary = engine::summarize_episode(e);
   py::dict out;
-  out["settings"] = settings_dict(r.config);
+  out["settings"] = settings_dict(config);
   out["trial"] = trial;
   out["system"] = system.name();
   out["success"] = e.outcome.success;
@@ -267,11 +250,64 @@ py::dict run(const std::string& settings, const System* user_system, std::uint64
   out["true_diffusion"] = time_major(e.true_diffusion);
   out["true_jumps"] = py::cast(std::vector<int>(e.true_jumps.begin(), e.true_jumps.end()));
   out["true_marks"] = time_major(e.true_marks);
-  out["true_jump_count"] = jumps;
+  out["true_jump_count"] = static_cast<long long>(summary.true_jumps);
   out["nonfinite_samples"] = e.nonfinite_samples;
   out["min_effective_sample_size"] = e.min_effective_sample_size;
-  out["median_effective_sample_size"] = engine::median(e.effective_sample_sizes);
+  out["median_effective_sample_size"] = summary.median_effective_sample_size;
   out["effective_sample_sizes"] = py::cast(e.effective_sample_sizes);
+  return out;
+}
+
+// mppi-jump run: one closed-loop episode (Algorithm 1) of trial `trial`.
+py::dict run(const std::string& settings, const System* user_system, std::uint64_t trial,
+             const std::string& implementation) {
+  const engine::Implementation& chosen = engine::find_implementation(implementation);
+  Resolved r = resolve(settings, user_system);
+  const System& system = *r.system;
+  const MpcSettings s = engine::make_mpc_settings(r.config, system, trial);
+  EpisodeResult e;
+  {
+    py::gil_scoped_release release;
+    e = chosen.run_episode(system, s, {}, nullptr, {});
+  }
+  return episode_dict(r.config, system, trial, e);
+}
+
+// mppi-jump compare: new against old on the same disturbances (the engine's compare_controllers),
+// with every episode as run() returns it, in the order (trial 0 new, trial 0 old, trial 1 new, ...).
+py::dict compare(const std::string& settings, const System* user_system, int trials, const std::string& implementation) {
+  const engine::Implementation& chosen = engine::find_implementation(implementation);
+  Resolved r = resolve(settings, user_system);
+  const System& system = *r.system;
+  engine::Config base = r.config;
+  base.controller = "new";
+  engine::CompareOutcome o;
+  {
+    py::gil_scoped_release release;
+    o = engine::compare_controllers(base, system, chosen, trials, json::array(), {}, {}, true);
+  }
+  py::dict out;
+  out["settings"] = settings_dict(base);
+  out["trials"] = trials;
+  auto side = [](int successes, std::pair<double, double> wilson, double cost) {
+    py::dict d;
+    d["successes"] = successes;
+    d["wilson95"] = py::list(py::make_tuple(wilson.first, wilson.second));
+    d["mean_running_cost"] = cost;
+    return d;
+  };
+  out["new"] = side(o.success_new, o.wilson_new, o.mean_cost_new);
+  out["old"] = side(o.success_old, o.wilson_old, o.mean_cost_old);
+  out["only_new_succeeded"] = o.only_new;
+  out["only_old_succeeded"] = o.only_old;
+  out["mcnemar_exact_p"] = o.mcnemar_p;
+  py::list episodes;
+  for (std::size_t k = 0; k < o.episodes.size(); ++k) {
+    engine::Config c = base;
+    c.controller = o.records[k]["controller"].get<std::string>();
+    episodes.append(episode_dict(c, system, o.records[k]["trial"].get<std::uint64_t>(), o.episodes[k]));
+  }
+  out["episodes"] = episodes;
   return out;
 }
 
@@ -363,6 +399,18 @@ optionally control_lower/upper/init and noise_channels_constant. Slow: every cal
   m.def("update", &python::update, py::arg("settings"), py::arg("system"), py::arg("controls"),
         py::arg("iteration"), py::arg("implementation"));
   m.def("run", &python::run, py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"));
+  m.def("compare", &python::compare, py::arg("settings"), py::arg("system"), py::arg("trials"),
+        py::arg("implementation"));
+  m.def("setting_keys", [] {
+    py::list keys;
+    for (const engine::SettingField& f : engine::setting_fields()) keys.append(f.key);
+    return keys;
+  });
+  m.def("implementations", [] {
+    py::list names;
+    for (const engine::Implementation& i : engine::implementations()) names.append(i.name);
+    return names;
+  });
   m.def("sample", &python::sample, py::arg("settings"), py::arg("system"), py::arg("iteration"), py::arg("stream"));
   m.def("default_settings", [](const std::string& system) {
     return python::to_python(engine::to_json(engine::default_config(system)));

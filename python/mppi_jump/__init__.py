@@ -43,7 +43,7 @@ __version__ = _core.provenance()["version"]
 
 __all__ = [
     "CartPole", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
-    "compare", "default_settings", "provenance", "run", "sample", "update",
+    "compare", "default_settings", "implementations", "provenance", "run", "sample", "setting_keys", "update",
     "mcnemar_p_value", "wilson_interval",
 ]
 
@@ -76,6 +76,16 @@ def _settings_text(settings):
         return _json.dumps(settings, default=plain, allow_nan=False)
     except (TypeError, ValueError) as error:
         raise InvalidSetting(f"invalid config: {error}") from None
+
+
+def setting_keys():
+    """Every settings key (the program's --config keys and flags), from the engine's one table."""
+    return _core.setting_keys()
+
+
+def implementations():
+    """The registered implementations ("reference", "optimized"): the same numbers bit for bit."""
+    return _core.implementations()
 
 
 def default_settings(system="cartpole"):
@@ -120,29 +130,5 @@ def compare(settings=None, *, trials=1, system=None, implementation="optimized")
     """New (jump-aware) against old (Gaussian-only) MPPI on the same disturbances, trial by
     trial (``mppi-jump compare --json``): successes, 95 % Wilson intervals, mean running cost,
     the exact McNemar p-value of the paired trials, and every episode."""
-    trials = int(trials)
-    if trials < 1:
-        raise InvalidSetting(f"invalid trials: must be >= 1 (got {trials})")
-    base = dict(settings or {})
-    episodes = {"new": [], "old": []}
-    for trial in range(trials):
-        for controller in ("new", "old"):
-            episodes[controller].append(
-                run(base | {"controller": controller}, trial=trial, system=system,
-                    implementation=implementation))
-    result = {"settings": episodes["new"][0]["settings"] | {"controller": "new"}, "trials": trials}
-    for controller in ("new", "old"):
-        successes = sum(e["success"] for e in episodes[controller])
-        cost = 0.0
-        for e in episodes[controller]:  # the program's order of summation
-            cost += e["running_cost"] / trials
-        result[controller] = {"successes": successes,
-                              "wilson95": list(wilson_interval(successes, trials)),
-                              "mean_running_cost": cost}
-    only_new = sum(n["success"] and not o["success"] for n, o in zip(episodes["new"], episodes["old"]))
-    only_old = sum(o["success"] and not n["success"] for n, o in zip(episodes["new"], episodes["old"]))
-    result["only_new_succeeded"] = only_new
-    result["only_old_succeeded"] = only_old
-    result["mcnemar_exact_p"] = mcnemar_p_value(only_new, only_old)
-    result["episodes"] = [e for pair in zip(episodes["new"], episodes["old"]) for e in pair]
-    return result
+    # The engine's compare (mppi_jump::engine::compare_controllers), as the program's.
+    return _core.compare(_settings_text(settings), system, int(trials), implementation)

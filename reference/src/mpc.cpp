@@ -104,6 +104,15 @@ EpisodeResult run_episode(const System& system, const MpcSettings& settings,
   return run_episode_with(optimize_control_sequence, system, settings, progress, resume, checkpoint);
 }
 
+// Algorithm 1: "execute u_0" — the world's noise is keyed (trial, 0, t): its own stream per trial.
+TrueStep true_system_step(const System& system, const NoiseSource& world, const TrueNoiseSettings& settings,
+                          const Vector& x, const Vector& u, std::int64_t t, double dt) {
+  TrueStep step;
+  step.noise = draw_step_noise(world, settings.trial, 0, static_cast<std::uint64_t>(t));
+  step.next = euler_maruyama_jump_step(system, x, u, step.noise, dt, settings.jump_scaling);
+  return step;
+}
+
 // Algorithm 1: "while task not completed"
 EpisodeResult run_episode_with(const IterationFunction& iterate, const System& system,
                                const MpcSettings& settings, const ProgressCallback& progress,
@@ -170,9 +179,10 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
     if (e.aborted) break;
     // "Execute control policy u_0" on the true system, driven by its own noise.
     const Vector u0 = U.col(0);
-    const StepNoise noise = draw_step_noise(world, settings.true_noise.trial, 0, t);
     e.running_cost += (system.state_cost(x) + 0.5 * u0.dot(R * u0)) * dt;
-    x = euler_maruyama_jump_step(system, x, u0, noise, dt, settings.true_noise.jump_scaling);
+    TrueStep step = true_system_step(system, world, settings.true_noise, x, u0, t, dt);
+    const StepNoise& noise = step.noise;
+    x = std::move(step.next);
     e.controls.col(t) = u0;
     e.true_diffusion.col(t) = noise.diffusion;
     e.true_jumps[t] = noise.jump;

@@ -42,3 +42,10 @@ add_executable(settings_layer_tests test_settings_layer.cpp)
 target_link_libraries(settings_layer_tests PRIVATE mppi_jump::engine GTest::gtest_main)
 gtest_discover_tests(settings_layer_tests PROPERTIES LABELS unit)
 target_include_directories(unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp
+
+# The engine (issue 18): the one settings table (JSON, flags, the fuzz dictionary), the
+# implementation registry and the operations every front end calls.
+add_executable(engine_tests test_engine.cpp)
+target_link_libraries(engine_tests PRIVATE mppi_jump::engine GTest::gtest_main)
+target_compile_definitions(engine_tests PRIVATE MPPI_JUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(engine_tests PROPERTIES LABELS unit)

@@ -113,6 +113,16 @@ using IterationFunction =
     std::function<IterationResult(const System&, const Sampler&, UpdateLaw, double, const Vector&,
                                   const ControlSequence&, std::uint64_t)>;
 
+/// Algorithm 1's "execute u_0 on the true system": the true system's noise of (trial, step t),
+/// then the Euler step of Eq. (2) with the zero-one jump. run_episode and `simulate` step
+/// the world with this one function.
+struct TrueStep {
+  Vector next;      ///< x_{t+1}
+  StepNoise noise;  ///< what the world drew at step t
+};
+TrueStep true_system_step(const System& system, const NoiseSource& world, const TrueNoiseSettings& settings,
+                          const Vector& x, const Vector& u, std::int64_t t, double dt);
+
 /// The receding-horizon loop of Algorithm 1 around a given implementation of one iteration.
 EpisodeResult run_episode_with(const IterationFunction& iterate, const System& system,
                                const MpcSettings& settings, const ProgressCallback& progress,
