@@ -49,15 +49,13 @@ int run(const SampleFlags& flags) {
     out << ",jump";
     for (Eigen::Index i = 0; i < system->jump_dim(); ++i) out << ",mark" << i;
     out << '\n';
-    for (int m = 0; m < s.samples; ++m)
-      for (int i = 0; i < s.steps; ++i) {
-        const StepNoise n = reference::draw_step_noise(s.source, iteration, m, i);
-        out << m << ',' << i;
-        for (Eigen::Index k = 0; k < n.diffusion.size(); ++k) out << ',' << n.diffusion[k];
-        out << ',' << int(n.jump);
-        for (Eigen::Index k = 0; k < n.mark.size(); ++k) out << ',' << n.mark[k];
-        out << '\n';
-      }
+    for_each_draw(s, iteration, [&](int m, int i, const StepNoise& n) {
+      out << m << ',' << i;
+      for (Eigen::Index k = 0; k < n.diffusion.size(); ++k) out << ',' << n.diffusion[k];
+      out << ',' << int(n.jump);
+      for (Eigen::Index k = 0; k < n.mark.size(); ++k) out << ',' << n.mark[k];
+      out << '\n';
+    });
   });
   std::printf("wrote %d sample(s) x %d steps of the %s noise (seed %llu, iteration %llu, %s, jumps %s) to %s\n",
               s.samples, s.steps, stream.c_str(), c.seed, iteration,

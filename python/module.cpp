@@ -126,13 +126,7 @@ engine::Config read_settings(const std::string& text, const System* user_system)
   } catch (const json::exception& e) {
     throw InvalidSetting("config", std::string("is not valid JSON: ") + e.what());
   }
-  if (!user_system) return engine::config_from_json(j);
-  // A user's system: no defaults of its own, so the cart pole's stand in for what the dict
-  // leaves out (say every setting for a system of another size).
-  if (j.is_object()) j.erase("system");
-  engine::Config c = engine::config_from_json(j, "cartpole");
-  c.system = user_system->name();
-  return c;
+  return user_system ? engine::config_for_system(j, *user_system) : engine::config_from_json(j);
 }
 
 struct Resolved {
@@ -320,7 +314,6 @@ py::dict sample(const std::string& settings, const System* user_system, std::uin
   const System& system = *r.system;
   const MpcSettings s = engine::make_mpc_settings(c, system);
   const engine::NoiseStream plan = engine::noise_stream(c, s, system, stream);
-  const NoiseSource& source = plan.source;
   const int samples = plan.samples, steps = plan.steps;
   const Eigen::Index p = system.diffusion_dim(), q = system.jump_dim();
   py::array_t<double> eps({samples, steps, static_cast<int>(p)}), marks({samples, steps, static_cast<int>(q)});
@@ -328,14 +321,11 @@ py::dict sample(const std::string& settings, const System* user_system, std::uin
   auto ev = eps.mutable_unchecked<3>();
   auto mv = marks.mutable_unchecked<3>();
   auto jv = jumps.mutable_unchecked<2>();
-  for (int m = 0; m < samples; ++m)
-    for (int i = 0; i < steps; ++i) {
-      const StepNoise n = reference::draw_step_noise(source, iteration, static_cast<std::uint64_t>(m),
-                                                     static_cast<std::uint64_t>(i));
-      for (Eigen::Index k = 0; k < p; ++k) ev(m, i, k) = n.diffusion[k];
-      jv(m, i) = n.jump;
-      for (Eigen::Index k = 0; k < q; ++k) mv(m, i, k) = n.mark[k];
-    }
+  engine::for_each_draw(plan, iteration, [&](int m, int i, const StepNoise& n) {
+    for (Eigen::Index k = 0; k < p; ++k) ev(m, i, k) = n.diffusion[k];
+    jv(m, i) = n.jump;
+    for (Eigen::Index k = 0; k < q; ++k) mv(m, i, k) = n.mark[k];
+  });
   py::dict out;
   out["eps"] = eps;
   out["jump"] = jumps;

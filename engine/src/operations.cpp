@@ -7,6 +7,7 @@
 #include "mppi_jump/engine/records.hpp"
 #include "mppi_jump/engine/statistics.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
+#include "mppi_jump/noise.hpp"
 #include "mppi_jump/rollout.hpp"
 #include "mppi_jump/update.hpp"
 #include "mppi_jump/validation.hpp"
@@ -108,6 +109,14 @@ CompareOutcome compare_controllers(const Config& base, const System& system, con
   out.wilson_new = wilson_interval(out.success_new, trials);
   out.wilson_old = wilson_interval(out.success_old, trials);
   return out;
+}
+
+void for_each_draw(const NoiseStream& stream, std::uint64_t iteration,
+                   const std::function<void(int, int, const StepNoise&)>& visit) {
+  for (int m = 0; m < stream.samples; ++m)
+    for (int i = 0; i < stream.steps; ++i)
+      visit(m, i, reference::draw_step_noise(stream.source, iteration, static_cast<std::uint64_t>(m),
+                                             static_cast<std::uint64_t>(i)));
 }
 
 double free_energy_estimate(const Config& c, const System& system, const IterationResult& result) {

@@ -375,6 +375,13 @@ Config config_from_json(const nlohmann::json& json, const std::string& system) {
   return c;
 }
 
+Config config_for_system(nlohmann::json json, const System& system) {
+  if (json.is_object()) json.erase("system");
+  Config c = config_from_json(json, "cartpole");
+  c.system = system.name();
+  return c;
+}
+
 void check_choices(const Config& c) {
   parse_controller(c.controller);
   parse_law(c.law);

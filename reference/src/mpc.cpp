@@ -73,9 +73,10 @@ NoiseSource true_noise_source(const System& system, const TrueNoiseSettings& s, 
   return source;
 }
 
-void validate(const System& system, const MpcSettings& s) {
-  (void)make_sampler(system, s.sampler);
-  (void)true_noise_source(system, s.true_noise, s.sampler.dt);
+namespace {
+// What validate() checks beyond the sampler and the true system's noise (run_episode_with makes
+// those itself, which checks them: so an episode builds each once).
+void validate_loop(const System& system, const MpcSettings& s) {
   if (s.steps < 1) throw InvalidSetting("steps", "must be >= 1 (got " + std::to_string(s.steps) + ")");
   if (s.iterations_per_step < 1)
     throw InvalidSetting("iterations", "must be >= 1 (got " + std::to_string(s.iterations_per_step) + ")");
@@ -97,6 +98,13 @@ void validate(const System& system, const MpcSettings& s) {
     require_finite("initial_controls", s.initial_controls);
   }
 }
+}  // namespace
+
+void validate(const System& system, const MpcSettings& s) {
+  (void)make_sampler(system, s.sampler);
+  (void)true_noise_source(system, s.true_noise, s.sampler.dt);
+  validate_loop(system, s);
+}
 
 EpisodeResult run_episode(const System& system, const MpcSettings& settings,
                           const ProgressCallback& progress, const EpisodeCheckpoint* resume,
@@ -117,11 +125,12 @@ TrueStep true_system_step(const System& system, const NoiseSource& world, const 
 EpisodeResult run_episode_with(const IterationFunction& iterate, const System& system,
                                const MpcSettings& settings, const ProgressCallback& progress,
                                const EpisodeCheckpoint* resume, const CheckpointCallback& checkpoint) {
-  validate(system, settings);
+  // validate(), in its order, building the sampler and the world once.
   SamplerSettings sampler_settings = settings.sampler;
   sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;
   const Sampler sampler = make_sampler(system, sampler_settings);
   const NoiseSource world = true_noise_source(system, settings.true_noise, sampler_settings.dt);
+  validate_loop(system, settings);
   const double dt = sampler_settings.dt;
   const int T = settings.steps;
   const Eigen::Index n = system.state_dim(), m = system.control_dim();

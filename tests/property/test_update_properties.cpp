@@ -12,6 +12,7 @@
 #include <numeric>
 #include <random>
 
+#include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/update.hpp"
 #include "mppi_jump/validation.hpp"
@@ -200,6 +201,9 @@ RC_GTEST_PROP(WeightsProperty, HugeOrInfiniteCostsGiveFiniteUpdatesOrAReportedFa
 // --- the two derivations ---------------------------------------------------------------------
 
 RC_GTEST_PROP(UpdateLawsProperty, ReduceToEachOtherWhenImportanceTermsVanish, ()) {
+  // Every registered implementation (reference, optimized): one drawn per case, by index.
+  const auto which = *rc::gen::inRange<std::size_t>(0, engine::implementations().size());
+  const auto optimize_control_sequence = engine::implementations()[which].optimize_control_sequence;
   // Section IV after Eq. 49: B = H = G (𝒢⁻¹ℬ = I), α = 1, u = 0, c = 1, J = S, same noise.
   Problem p = problem(/*control_channel=*/true);
   p.settings.exploration = 1.0;
@@ -242,6 +246,9 @@ double importance_terms(const SampleRollout& r, const ControlSequence& U, const 
 }  // namespace
 
 RC_GTEST_PROP(UpdateLawsProperty, WeightRatioIsTheImportanceSamplingFactor, (bool control_channel)) {
+  // Every registered implementation (reference, optimized): one drawn per case, by index.
+  const auto which = *rc::gen::inRange<std::size_t>(0, engine::implementations().size());
+  const auto optimize_control_sequence = engine::implementations()[which].optimize_control_sequence;
   // w_IS / w_SG ∝ exp(−(S̃ − S)/λ) sample by sample, with S̃ − S the closed-form Girsanov terms.
   Problem p = problem(control_channel);
   const LinearSystem system(p.generated.matrices);
@@ -289,6 +296,9 @@ RC_GTEST_PROP(UpdateProperty, IsLinearInTheNoiseItAverages, ()) {
 }
 
 RC_GTEST_PROP(UpdateProperty, ScalesTheNoiseWithTheSampler, ()) {
+  // Every registered implementation (reference, optimized): one drawn per case, by index.
+  const auto which = *rc::gen::inRange<std::size_t>(0, engine::implementations().size());
+  const auto optimize_control_sequence = engine::implementations()[which].optimize_control_sequence;
   // With zero costs the weights are uniform; scaling Σ_D by s² scales ε, δu and the update by s.
   Problem p = problem(/*control_channel=*/false);
   p.generated.matrices.Q.setZero();
@@ -308,6 +318,9 @@ RC_GTEST_PROP(UpdateProperty, ScalesTheNoiseWithTheSampler, ()) {
 }
 
 RC_GTEST_PROP(UpdateProperty, ScalesWithTheInverseMetricMapAsEq36Says, ()) {
+  // Every registered implementation (reference, optimized): one drawn per case, by index.
+  const auto which = *rc::gen::inRange<std::size_t>(0, engine::implementations().size());
+  const auto optimize_control_sequence = engine::implementations()[which].optimize_control_sequence;
   // δu = 𝒢⁻¹ℬ η/√Δt for every sample and step, so the update moves U by 𝒢⁻¹ℬ Σ w η/√Δt; and
   // re-parametrising the controls, G → G T, maps the update by T⁻¹ (u = 0: same states, costs).
   Problem p = problem(/*control_channel=*/false);

@@ -6,7 +6,7 @@ add_executable(unit_tests
   test_update.cpp
   test_mpc.cpp
 )
-target_link_libraries(unit_tests PRIVATE mppi_jump::reference GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE mppi_jump::engine GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
 # A user's system with state-dependent noise channels (errata E5), through both implementations.

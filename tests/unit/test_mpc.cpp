@@ -1,4 +1,5 @@
-// Rollouts, the warm start and the closed loop of Algorithm 1.
+// Rollouts, the warm start and the closed loop of Algorithm 1. The tests of the episode and the
+// update laws (EveryImplementation) run over every registered implementation.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,10 +14,12 @@
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
+#include "mppi_jump_test/every_implementation.hpp"
 #include "mppi_jump_test/plain_algorithm1.hpp"
 
 using namespace mppi_jump;
 using namespace mppi_jump::reference;
+using mppi_jump::test::EveryImplementation;
 using mppi_jump::test::PlainEpisode;
 using mppi_jump::test::plain_algorithm1;
 
@@ -145,7 +148,7 @@ TEST(Sampler, RejectsBadSettingsNamingTheField) {
   EXPECT_EQ(field_of(s), "exploration");
 }
 
-TEST(RunEpisode, ReproducibleFromItsSeeds) {
+TEST_P(EveryImplementation, RunEpisode_ReproducibleFromItsSeeds) {
   const CartPole cp;
   const MpcSettings s = cartpole_mpc(15);
   const EpisodeResult a = run_episode(cp, s), b = run_episode(cp, s);
@@ -167,7 +170,7 @@ TEST(RunEpisode, ReproducibleFromItsSeeds) {
   EXPECT_NE(run_episode(cp, other).states, a.states);
 }
 
-TEST(RunEpisode, FirstControlMovesTowardsTheSwingUp) {
+TEST_P(EveryImplementation, RunEpisode_FirstControlMovesTowardsTheSwingUp) {
   // From rest hanging down, any force is as good as its mirror image, but the update must
   // produce finite controls within limits and a cost that the weights were computed from.
   const CartPole cp;
@@ -181,7 +184,7 @@ TEST(RunEpisode, FirstControlMovesTowardsTheSwingUp) {
   EXPECT_GT(e.min_effective_sample_size, 1.0);
 }
 
-TEST(RunEpisode, ValidatesInitialStateAndControls) {
+TEST_P(EveryImplementation, RunEpisode_ValidatesInitialStateAndControls) {
   const CartPole cp;
   MpcSettings s = cartpole_mpc(2);
   s.initial_state = Vector::Zero(3);
@@ -193,7 +196,7 @@ TEST(RunEpisode, ValidatesInitialStateAndControls) {
   EXPECT_THROW(run_episode(cp, s), InvalidSetting);
 }
 
-TEST(UpdateLaws, ReduceToEachOtherWhenImportanceTermsVanish) {
+TEST_P(EveryImplementation, UpdateLaws_ReduceToEachOtherWhenImportanceTermsVanish) {
   // Section IV after Eq. (49): B = H = G, α = 1, u = 0, c = 1 ⇒ S̃ = S and Eq. 36 = Eq. 49.
   const CartPole cp;
   SamplerSettings s = cartpole_sampler(64, 30);
@@ -238,7 +241,7 @@ TEST(SampleRollout, BrownianImportanceNoiseLeavesTheJumpsOutOfTheLikelihood) {
   EXPECT_GT(jumps, 0);
 }
 
-TEST(RunEpisode, ResumedFromACheckpointIsBitIdentical) {
+TEST_P(EveryImplementation, RunEpisode_ResumedFromACheckpointIsBitIdentical) {
   const CartPole cp;
   const MpcSettings s = cartpole_mpc(12);
   std::vector<EpisodeCheckpoint> checkpoints;
@@ -260,7 +263,7 @@ TEST(RunEpisode, ResumedFromACheckpointIsBitIdentical) {
   EXPECT_THROW(run_episode(cp, s, {}, &wrong), InvalidSetting);
 }
 
-TEST(SampleRollout, DivergedRolloutsAreReportedNotAveraged) {
+TEST_P(EveryImplementation, SampleRollout_DivergedRolloutsAreReportedNotAveraged) {
   // x' = 1e200 x overflows to inf within two steps: NaN costs, weight 0, and when every sample
   // diverges the iteration fails loudly.
   LinearSystemMatrices m;
@@ -290,7 +293,7 @@ TEST(SampleRollout, DivergedRolloutsAreReportedNotAveraged) {
 
 // Errata E17: the stochastic-gradient law weighs by J = S (no control cost), the
 // information-theoretic law by S̃; recomputed here from the samples, not through law_cost.
-TEST(UpdateLaws, SgWeighsByTheStateCostAndIsByTheImportanceCost) {
+TEST_P(EveryImplementation, UpdateLaws_SgWeighsByTheStateCostAndIsByTheImportanceCost) {
   const CartPole cp;
   const Sampler sampler = make_sampler(cp, cartpole_sampler(40, 12));
   const Vector x = (Vector(4) << 0.0, 0.1, 0.5, 0.0).finished();
@@ -311,7 +314,7 @@ TEST(UpdateLaws, SgWeighsByTheStateCostAndIsByTheImportanceCost) {
 
 // Errata E17: αᵏ is indexed by the global iteration k = t·iterations + it of the episode (it
 // does not restart at each control step); observed from outside through run_episode_with.
-TEST(RunEpisode, StepSizeFollowsTheScheduleOverTheGlobalIteration) {
+TEST_P(EveryImplementation, RunEpisode_StepSizeFollowsTheScheduleOverTheGlobalIteration) {
   const CartPole cp;
   MpcSettings s = cartpole_mpc(4);
   s.law = UpdateLaw::stochastic_gradient;
@@ -333,7 +336,7 @@ TEST(RunEpisode, StepSizeFollowsTheScheduleOverTheGlobalIteration) {
 
 // Algorithm 1's wiring, observed from outside: what every iteration receives and what the true
 // system does, recomputed here from first principles (not through the loop's own helpers).
-TEST(RunEpisode, EachIterationReceivesWhatAlgorithm1Says) {
+TEST_P(EveryImplementation, RunEpisode_EachIterationReceivesWhatAlgorithm1Says) {
   const CartPole cp;
   for (Controller controller : {Controller::jump_aware, Controller::gaussian_only}) {
     MpcSettings s = cartpole_mpc(5);
@@ -417,7 +420,7 @@ void expect_the_plain_replay(const EpisodeResult& e, const PlainEpisode& plain) 
 // one and three iterations per step, both jump scalings and a trial other than 0. It guards the
 // same wiring as EachIterationReceivesWhatAlgorithm1Says with a different oracle: that test
 // watches the calls, this one recomputes the whole episode.
-TEST(RunEpisode, EqualsAPlainReplayOfAlgorithm1) {
+TEST_P(EveryImplementation, RunEpisode_EqualsAPlainReplayOfAlgorithm1) {
   const CartPole cp;
   int cases = 0;
   for (Controller controller : {Controller::jump_aware, Controller::gaussian_only})
@@ -446,7 +449,7 @@ TEST(RunEpisode, EqualsAPlainReplayOfAlgorithm1) {
 
 // The same replay for the quadrotor: four controls, a diagonal Σ_D with unequal entries (which
 // one scales which control shows), the world's jumps with their own Σ_J.
-TEST(RunEpisode, QuadrotorEqualsAPlainReplayOfAlgorithm1) {
+TEST_P(EveryImplementation, RunEpisode_QuadrotorEqualsAPlainReplayOfAlgorithm1) {
   const Quadrotor quad;
   MpcSettings s;
   s.sampler.samples = 24;
@@ -476,7 +479,7 @@ TEST(RunEpisode, QuadrotorEqualsAPlainReplayOfAlgorithm1) {
 // The replay once more with a terminal cost φ ≠ 0 (both shipped systems have φ = 0, so a loop
 // that dropped φ from the running cost would pass the two tests above), a start away from the
 // origin, two controls and jumps in two directions: a linear system with B = G (K = identity).
-TEST(RunEpisode, LinearSystemWithTerminalCostEqualsAPlainReplayOfAlgorithm1) {
+TEST_P(EveryImplementation, RunEpisode_LinearSystemWithTerminalCostEqualsAPlainReplayOfAlgorithm1) {
   LinearSystemMatrices m;
   m.A = (Matrix(2, 2) << 0.0, 1.0, -2.0, -0.3).finished();
   m.G = (Matrix(2, 2) << 0.2, 0.0, 0.1, 1.0).finished();
@@ -515,7 +518,7 @@ TEST(RunEpisode, LinearSystemWithTerminalCostEqualsAPlainReplayOfAlgorithm1) {
 // jumps (marks of ~1e150 through H = 1e200) send the state to ±inf and then, through the drift,
 // to NaN, while the world does not jump. The new controller's episode counts them; old samples
 // no jump.
-TEST(RunEpisode, DivergingSamplesAreCountedOverTheEpisode) {
+TEST_P(EveryImplementation, RunEpisode_DivergingSamplesAreCountedOverTheEpisode) {
   LinearSystemMatrices m;
   m.A = (Matrix(1, 1) << -0.5).finished();
   m.G = m.B = Matrix::Identity(1, 1);
@@ -595,7 +598,7 @@ IterationResult keep_controls(const System&, const Sampler&, UpdateLaw, double, 
 // the states independent of the costs, so two episodes that differ only in Q_final have the same
 // states, and their running costs differ by exactly φ(x_T) = ½ x_Tᵀ Q_final x_T — added once, at
 // the end. With u = 0 the running cost is Σ q(x_t) Δt + φ(x_T), summed here.
-TEST(RunEpisode, RunningCostAddsTheTerminalCostOnce) {
+TEST_P(EveryImplementation, RunEpisode_RunningCostAddsTheTerminalCostOnce) {
   LinearSystemMatrices m = small_linear_matrices();
   m.Q_final = Matrix::Zero(2, 2);
   const MpcSettings s = small_linear_settings();
@@ -616,7 +619,7 @@ TEST(RunEpisode, RunningCostAddsTheTerminalCostOnce) {
 // What the episode reports of its iterations, against a stand-in whose diagnostics are known:
 // iteration k reports k mod 3 NaN/−inf costs and an ESS of 2 + (7k mod 5). The episode sums
 // the first, records the second in order and reports its minimum.
-TEST(RunEpisode, ReportsWhatEachIterationDiagnosed) {
+TEST_P(EveryImplementation, RunEpisode_ReportsWhatEachIterationDiagnosed) {
   const LinearSystem system = small_linear_system();
   const MpcSettings s = small_linear_settings();
   const IterationFunction known = [](const System&, const Sampler&, UpdateLaw, double, const Vector&,
@@ -639,7 +642,7 @@ TEST(RunEpisode, ReportsWhatEachIterationDiagnosed) {
 // The world steps with its own jump scaling (errata E6): with U held at 0, the episodes under
 // algorithm1 (marks × √Δt) and sde (marks × 1) share every state up to the first true jump at
 // step t, and then x_{t+1} differs by exactly H·mark·(1 − √Δt).
-TEST(RunEpisode, TheWorldStepsWithItsJumpScaling) {
+TEST_P(EveryImplementation, RunEpisode_TheWorldStepsWithItsJumpScaling) {
   const LinearSystem system = small_linear_system();
   MpcSettings s = small_linear_settings();
   s.true_noise.jump_scaling = JumpScaling::algorithm1;
@@ -655,3 +658,5 @@ TEST(RunEpisode, TheWorldStepsWithItsJumpScaling) {
   EXPECT_TRUE((b.states.col(t + 1) - a.states.col(t + 1)).isApprox(expected, 1e-12))
       << (b.states.col(t + 1) - a.states.col(t + 1)).transpose() << " vs " << expected.transpose();
 }
+
+MPPI_JUMP_FOR_EVERY_IMPLEMENTATION();

@@ -88,6 +88,12 @@ CompareOutcome compare_controllers(
     const std::function<ProgressCallback(int trial, const std::string& controller)>& progress = {},
     bool keep_episodes = false);
 
+// --- The noise streams (mppi-jump sample, mppi_jump.sample) ------------------------------------
+// Every draw of `stream` (settings.hpp's noise_stream) keyed (iteration, sample, step), in sample
+// then step order, as the rollouts or the true system draw them.
+void for_each_draw(const NoiseStream& stream, std::uint64_t iteration,
+                   const std::function<void(int sample, int step, const StepNoise& noise)>& visit);
+
 // --- Open-loop simulation (mppi-jump simulate) --------------------------------------------------
 // The true system driven by `controls` (m x T) from the configured initial state, with the
 // true system's noise of trial 0 (or none when `noise` is false), stepped as Algorithm 1 steps

@@ -81,6 +81,12 @@ void apply_json(Config& config, const nlohmann::json& json, const std::string& w
 // check_choices. The program and the Python module both read settings this way.
 Config config_from_json(const nlohmann::json& json, const std::string& system = "");
 
+// The settings of a `--config` JSON object for a system of your own (not a shipped one): it has
+// no defaults of its own, so the cart pole's stand in for what the object leaves out (give
+// every setting for a system of another size); "system" is ignored and becomes system.name().
+// The Python module and examples/double_integrator read a user's settings this way.
+Config config_for_system(nlohmann::json json, const System& system);
+
 // The named choices (controller, law, jump_scaling, importance_noise) are ones there are.
 void check_choices(const Config& config);
 
