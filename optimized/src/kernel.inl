@@ -1,7 +1,9 @@
 // The batched rollout kernel, written once and compiled once per instruction set: included by
 // kernel_<isa>.cpp inside namespace isa_<name>::{anonymous}, after the primitives
 //   W (lanes), vd (W doubles), vu (W uint64), vm (W int64 mask), vsqrt, vmul32 (32x32->64 bit
-//   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions).
+//   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions),
+// and after kernel_api.hpp (at namespace scope), which brings the stream purposes and size
+// limits (mppi_jump/streams_and_limits.hpp).
 //
 // What it changes against reference/ and why: SIMD lanes are samples (W rollouts advance in
 // lock-step, structure of arrays), state and costs live in registers, nothing is allocated,
@@ -15,8 +17,11 @@
 constexpr unsigned long long kPhiloxM0 = 0xD2E7470EE14C6C93ull, kPhiloxM1 = 0xCA5A826395121157ull;
 constexpr unsigned long long kPhiloxW0 = 0x9E3779B97F4A7C15ull, kPhiloxW1 = 0xBB67AE8584CAA73Bull;
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;  // as 2.0 * std::numbers::pi
-constexpr int kMaxDim = 13;                                // largest n of any fast-path model
-constexpr int kMaxChannels = 6;                            // largest m, p, q
+constexpr int kMaxDim = batched_limits::max_state;          // mppi_jump/streams_and_limits.hpp
+constexpr int kMaxChannels = batched_limits::max_channels;  // largest m, p, q
+constexpr unsigned long long kSamplingDiffusion = static_cast<unsigned long long>(Purpose::sampling_diffusion);
+constexpr unsigned long long kSamplingJumpTime = static_cast<unsigned long long>(Purpose::sampling_jump_time);
+constexpr unsigned long long kSamplingJumpMark = static_cast<unsigned long long>(Purpose::sampling_jump_mark);
 
 inline vd splat(double x) { return vd{} + x; }
 inline vu splatu(unsigned long long x) { return vu{} + x; }
@@ -345,18 +350,18 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
       // Noise of the step (reference::draw_step_noise): ε = L z, the zero-one jump, ε_J = L_J z.
       const unsigned long long step_counter = static_cast<unsigned long long>(step);
       vd z[kMaxChannels];
-      standard_normals(iteration, sample, step_counter, pr.seed, 1 /*sampling_diffusion*/, p, z);
+      standard_normals(iteration, sample, step_counter, pr.seed, kSamplingDiffusion, p, z);
       for (int i = 0; i < p; ++i) nz.eps[i] = matvec_row(pr.diffusion_cholesky, p, p, i, z);
       nz.jump = splat(0.0) != 0.0;  // no lane
       nz.any_jump = false;
       if (jumps) {
-        const vu timer_word = philox_samples(iteration, sample, step_counter, 0, pr.seed, 2 /*sampling_jump_time*/, 1).word[0];
+        const vu timer_word = philox_samples(iteration, sample, step_counter, 0, pr.seed, kSamplingJumpTime, 1).word[0];
         nz.jump = uniform_from_word(timer_word) < pr.jump_probability;
         nz.any_jump = any(nz.jump);
       }
       for (int i = 0; i < q; ++i) nz.mark[i] = splat(0.0);
       if (nz.any_jump) {
-        standard_normals(iteration, sample, step_counter, pr.seed, 3 /*sampling_jump_mark*/, q, z);
+        standard_normals(iteration, sample, step_counter, pr.seed, kSamplingJumpMark, q, z);
         for (int i = 0; i < q; ++i) nz.mark[i] = select(nz.jump, matvec_row(pr.mark_cholesky, q, q, i, z), splat(0.0));
       }
       // η: the noise of q̃ and δu (errata E13).

@@ -5,14 +5,12 @@
 // function (Eigen, the standard library) that the linker could merge with a baseline copy.
 #include <cstdint>
 
+#include "mppi_jump/streams_and_limits.hpp"
+
 namespace mppi_jump::optimized::detail {
 
 /// The systems with a batched kernel.
 enum class BatchedModel : int { cartpole = 0, quadrotor = 1, linear = 2 };
-
-/// Largest dimensions of the linear system's fast path (larger ones use the per-sample path).
-constexpr int kMaxLinearState = 12;
-constexpr int kMaxLinearChannels = 6;  // m, p and q
 
 /// One iteration's sampling problem, everything the rollouts need (Algorithm 1's "Given").
 /// Matrices are column-major, as Eigen stores them.

@@ -54,8 +54,10 @@ std::vector<SampleRollout> parallel_reference_rollouts(const System& system, con
 bool has_batched_kernel(const System& system) {
   if (dynamic_cast<const CartPole*>(&system) || dynamic_cast<const Quadrotor*>(&system)) return true;
   if (dynamic_cast<const LinearSystem*>(&system))
-    return system.state_dim() <= detail::kMaxLinearState && system.control_dim() <= detail::kMaxLinearChannels &&
-           system.diffusion_dim() <= detail::kMaxLinearChannels && system.jump_dim() <= detail::kMaxLinearChannels;
+    return system.state_dim() <= batched_limits::max_linear_state &&
+           system.control_dim() <= batched_limits::max_linear_channels &&
+           system.diffusion_dim() <= batched_limits::max_linear_channels &&
+           system.jump_dim() <= batched_limits::max_linear_channels;
   return false;
 }
 

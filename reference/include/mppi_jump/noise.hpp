@@ -19,20 +19,13 @@
 #include <array>
 #include <cstdint>
 
+#include "mppi_jump/streams_and_limits.hpp"
 #include "mppi_jump/types.hpp"
 
 namespace mppi_jump {
 
-/// What a stream is for. Values are part of the stream definition: never renumber.
-enum class Purpose : std::uint64_t {
-  sampling_diffusion = 1,  ///< ε of the sampled rollouts
-  sampling_jump_time = 2,  ///< the zero-one jump timer p ~ U(0, 1) of the rollouts
-  sampling_jump_mark = 3,  ///< the marks ε_J of the rollouts
-  true_diffusion = 4,      ///< the true system's Brownian noise
-  true_jump_time = 5,      ///< the true system's jump timer
-  true_jump_mark = 6,      ///< the true system's marks
-  test = 100,              ///< reserved for tests
-};
+// Purpose (what a stream is for, the key's second word) is defined in streams_and_limits.hpp,
+// which optimized/'s kernels include too.
 
 struct NoiseKey {
   std::uint64_t seed = 0;
