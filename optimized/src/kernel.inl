@@ -2,8 +2,9 @@
 // kernel_<isa>.cpp inside namespace isa_<name>::{anonymous}, after the primitives
 //   W (lanes), vd (W doubles), vu (W uint64), vm (W int64 mask), vsqrt, vmul32 (32x32->64 bit
 //   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions),
-// and after kernel_api.hpp (at namespace scope), which brings the stream purposes and size
-// limits (mppi_jump/streams_and_limits.hpp).
+// and after kernel_api.hpp (at namespace scope), which brings the physics templates
+// (mppi_jump/physics/: the shipped systems' f, G, q, φ, written once for the reference and
+// for these lanes) and the stream purposes and size limits (mppi_jump/streams_and_limits.hpp).
 //
 // What it changes against reference/ and why: SIMD lanes are samples (W rollouts advance in
 // lock-step, structure of arrays), state and costs live in registers, nothing is allocated,
@@ -170,7 +171,7 @@ inline vd eigen_dot(const vd* a, const vd* b, int count) {
   return eigen_sum(t, count);
 }
 
-// --- Models: f, G, B, H, q, φ and the Euler step of each system, as reference/src/<system>.cpp
+// --- Models: the Euler step of each system around its f, G, B, H, q, φ ------------------------
 struct StepInputs {
   const double* u;  // m, the nominal control of this step (the same for every lane)
   const vd* eps;    // p, ε
@@ -180,104 +181,63 @@ struct StepInputs {
   double dt, sqrt_dt, jump_scale;
 };
 
-struct CartPoleModel {
-  static constexpr int n = 4, m = 1, p = 1, q = 1;
-  const double* k;  // CartPoleParameter
-  struct Cache {
-    vd s, c;  // sin θ, cos θ at the current state
-  };
-  void prepare(const vd* x, Cache& cache) const { vsincos(x[2], cache.s, cache.c); }
-  vd state_cost(const vd* x, const Cache& cache) const {
-    const vd up = 1.0 + cache.c;
-    return ((k[cp_weight_position] * x[0] * x[0] + k[cp_weight_velocity] * x[1] * x[1]) +
-            k[cp_weight_angle] * up * up) +
-           k[cp_weight_angular_velocity] * x[3] * x[3];
-  }
-  vd terminal_cost(const vd* x) const {
-    Cache cache;
-    prepare(x, cache);
-    return k[cp_terminal_weight] * state_cost(x, cache);
-  }
-  // x ← x + (f + G u) Δt + G ε √Δt [+ G ε_J s]  (B = H = G)
-  void step(vd* x, const StepInputs& in, const Cache& cache) const {
-    const double mc = k[cp_cart_mass], mp = k[cp_pole_mass], l = k[cp_pole_length], g = k[cp_gravity];
-    const vd s = cache.s, c = cache.c, w = x[3];
-    const vd d = mc + mp * s * s;
-    const vd f[4] = {x[1], mp * s * (l * w * w + g * c) / d, w,
-                     (-mp * l * w * w * c * s - (mc + mp) * g * s) / (l * d)};
-    const vd G[4] = {splat(0.0), 1.0 / d, splat(0.0), -c / (l * d)};
-    const vd u = splat(in.u[0]);
-    for (int i = 0; i < 4; ++i) {
-      const vd drift = f[i] + (G[i] * u + 0.0);
-      vd increment = (G[i] * in.eps[0] + 0.0) * in.sqrt_dt;
-      if (in.any_jump) increment = select(in.jump, increment + (G[i] * in.mark[0] + 0.0) * in.jump_scale, increment);
-      x[i] = (x[i] + drift * in.dt) + increment;
-    }
-  }
+// The scalar primitives of the physics templates (mppi_jump/physics/reference_scalar.hpp says
+// what each must do) on W lanes. Lanes lives in this translation unit's anonymous namespace,
+// so every physics instantiation on it has internal linkage: code built for AVX can never be
+// merged with the reference's instantiation on double.
+struct Lanes {
+  using Real = vd;
+  static vd constant(double c) { return splat(c); }
+  static void sincos(vd x, vd& s, vd& c) { vsincos(x, s, c); }
+  static vd sqrt(vd x) { return vsqrt(x); }
+  static vd select(vm condition, vd yes, vd no) { return condition ? yes : no; }
 };
 
-struct QuadrotorModel {
-  static constexpr int n = 13, m = 4, p = 4, q = 4;
-  enum { P = 0, V = 3, Qt = 6, Wr = 10 };
-  const double* k;  // QuadrotorParameter
-  struct Cache {};
-  void prepare(const vd*, Cache&) const {}
-  vd state_cost(const vd* x, const Cache&) const {
-    const vd d0 = x[P] - k[qr_target_x], d1 = x[P + 1] - k[qr_target_y], d2 = x[P + 2] - k[qr_target_z];
-    const vd position = (d0 * d0 + d1 * d1) + d2 * d2;
-    const vd velocity = (x[V] * x[V] + x[V + 1] * x[V + 1]) + x[V + 2] * x[V + 2];
-    const vd attitude = (x[Qt + 1] * x[Qt + 1] + x[Qt + 2] * x[Qt + 2]) + x[Qt + 3] * x[Qt + 3];
-    const vd rate = (x[Wr] * x[Wr] + x[Wr + 1] * x[Wr + 1]) + x[Wr + 2] * x[Wr + 2];
-    const vd cost = ((k[qr_weight_position] * position + k[qr_weight_velocity] * velocity) +
-                     k[qr_weight_attitude] * attitude) +
-                    k[qr_weight_rate] * rate;
-    return select(x[P + 2] < 0.0, cost + k[qr_floor_penalty], cost);
+// A system in the templated form whose noise enters through its control channels (B = H = G):
+// its f, G, q, φ and projection are the physics template's own code, instantiated on Lanes
+// (the reference instantiates the same template on double). What is the kernel's here is the
+// Euler step's structure, which imitates the reference's Eigen expressions:
+//   x ← x + (f + G u) Δt + G ε √Δt [+ G ε_J s], then normalize_state
+// with each G v summed as Eigen's dense product does (from 0, in column order), except that
+// the entries outside Physics::control_pattern (exact zeros) are left out: a term 0 · v adds
+// +0 to a sum that starts at +0, so leaving it out changes no bit (v is finite).
+template <class Physics>
+struct ControlChannelModel {
+  static constexpr int n = Physics::n, m = Physics::m, p = m, q = m;
+  static_assert(n <= kMaxDim && m <= kMaxChannels, "raise batched_limits");
+  Physics physics;
+  using Cache = typename Physics::Local;
+  void prepare(const vd* x, Cache& cache) const { physics.prepare(x, cache); }
+  vd state_cost(const vd* x, const Cache& cache) const { return physics.state_cost(x, cache); }
+  vd terminal_cost(const vd* x) const { return physics.terminal_cost(x); }
+
+  static void apply(const vd* G, const vd* v, vd* out) {
+#pragma GCC unroll 16
+    for (int i = 0; i < n; ++i) {
+      vd acc = splat(0.0);
+#pragma GCC unroll 16
+      for (int j = 0; j < m; ++j)
+        if (Physics::control_pattern[i + j * n]) acc = G[i + j * n] * v[j] + acc;
+      out[i] = acc;
+    }
   }
-  vd terminal_cost(const vd* x) const { return k[qr_terminal_weight] * state_cost(x, Cache{}); }
-  // G has one non-zero per row: rows V·(thrust) = R(q)e₃/m and rows ω·(rate i) = 1/τ; the
-  // zero entries of Eigen's dense sum contribute +0, hence the "+ 0.0".
-  void step(vd* x, const StepInputs& in, const Cache&) const {
-    const double mass = k[qr_mass], tau = k[qr_time_constant], g = k[qr_gravity];
-    const vd w = x[Qt], qx = x[Qt + 1], qy = x[Qt + 2], qz = x[Qt + 3];
-    const vd a = x[Wr], b = x[Wr + 1], c = x[Wr + 2];
-    const vd bz[3] = {2.0 * (qx * qz + w * qy), 2.0 * (qy * qz - w * qx), 1.0 - 2.0 * (qx * qx + qy * qy)};
-    vd f[13], G_u[13], G_eps[13], G_mark[13];
-    f[P] = x[V];
-    f[P + 1] = x[V + 1];
-    f[P + 2] = x[V + 2];
-    f[V] = g * (bz[0] - 0.0);
-    f[V + 1] = g * (bz[1] - 0.0);
-    f[V + 2] = g * (bz[2] - 1.0);
-    f[Qt] = 0.5 * (-qx * a - qy * b - qz * c);
-    f[Qt + 1] = 0.5 * (w * a + qy * c - qz * b);
-    f[Qt + 2] = 0.5 * (w * b + qz * a - qx * c);
-    f[Qt + 3] = 0.5 * (w * c + qx * b - qy * a);
-    f[Wr] = -a / tau;
-    f[Wr + 1] = -b / tau;
-    f[Wr + 2] = -c / tau;
-    const double rate_gain = 1.0 / tau;
-    const vd thrust_gain[3] = {bz[0] / mass, bz[1] / mass, bz[2] / mass};
-    auto apply_G = [&](const vd* v, vd* out) {  // G v, Eigen's dense order
-      for (int i = 0; i < 13; ++i) out[i] = splat(0.0);
-      for (int i = 0; i < 3; ++i) {
-        out[V + i] = thrust_gain[i] * v[3] + 0.0;
-        out[Wr + i] = rate_gain * v[i] + 0.0;
-      }
-    };
-    const vd u[4] = {splat(in.u[0]), splat(in.u[1]), splat(in.u[2]), splat(in.u[3])};
-    apply_G(u, G_u);
-    apply_G(in.eps, G_eps);
-    if (in.any_jump) apply_G(in.mark, G_mark);
-    for (int i = 0; i < 13; ++i) {
+
+  void step(vd* x, const StepInputs& in, const Cache& cache) const {
+    vd f[n], G[n * m], G_u[n], G_eps[n], G_mark[n], u[m];
+    physics.drift(x, cache, f);
+    physics.control_matrix(x, cache, G);  // writes the entries of control_pattern
+    for (int j = 0; j < m; ++j) u[j] = splat(in.u[j]);
+    apply(G, u, G_u);
+    apply(G, in.eps, G_eps);
+    if (in.any_jump) apply(G, in.mark, G_mark);
+#pragma GCC unroll 16
+    for (int i = 0; i < n; ++i) {
       const vd drift = f[i] + G_u[i];
       vd increment = G_eps[i] * in.sqrt_dt;
       if (in.any_jump) increment = select(in.jump, increment + G_mark[i] * in.jump_scale, increment);
       x[i] = (x[i] + drift * in.dt) + increment;
     }
-    // normalize_state: q ← q / |q| (Eigen's fixed-size-4 norm: (q0² + q2²) + (q1² + q3²))
-    const vd norm = vsqrt((x[Qt] * x[Qt] + x[Qt + 2] * x[Qt + 2]) + (x[Qt + 1] * x[Qt + 1] + x[Qt + 3] * x[Qt + 3]));
-    const vm positive = norm > 0.0;
-    for (int i = Qt; i < Qt + 4; ++i) x[i] = select(positive, x[i] / norm, x[i]);
+    physics.normalize_state(x);
   }
 };
 
@@ -430,12 +390,16 @@ void rollouts_of(const Model& model, int n, int m, int p, int q, const KernelPro
 
 void rollouts(const KernelProblem& pr, const KernelOutput& out, int first, int count) {
   switch (pr.model) {
-    case BatchedModel::cartpole:
-      rollouts_of(CartPoleModel{pr.parameters}, 4, 1, 1, 1, pr, out, first, count);
+    case BatchedModel::cartpole: {
+      using Model = ControlChannelModel<physics::CartPoleModel<Lanes>>;
+      rollouts_of(Model{{*pr.cartpole}}, Model::n, Model::m, Model::p, Model::q, pr, out, first, count);
       break;
-    case BatchedModel::quadrotor:
-      rollouts_of(QuadrotorModel{pr.parameters}, 13, 4, 4, 4, pr, out, first, count);
+    }
+    case BatchedModel::quadrotor: {
+      using Model = ControlChannelModel<physics::QuadrotorModel<Lanes>>;
+      rollouts_of(Model{{*pr.quadrotor}}, Model::n, Model::m, Model::p, Model::q, pr, out, first, count);
       break;
+    }
     case BatchedModel::linear:
       rollouts_of(LinearModel{pr.n, pr.m, pr.p, pr.q, pr.A, pr.G, pr.B, pr.H, pr.Q, pr.Q_final},
                   pr.n, pr.m, pr.p, pr.q, pr, out, first, count);

@@ -5,6 +5,8 @@
 // function (Eigen, the standard library) that the linker could merge with a baseline copy.
 #include <cstdint>
 
+#include "mppi_jump/physics/cartpole.hpp"
+#include "mppi_jump/physics/quadrotor.hpp"
 #include "mppi_jump/streams_and_limits.hpp"
 
 namespace mppi_jump::optimized::detail {
@@ -37,23 +39,12 @@ struct KernelProblem {
   const double* controls = nullptr;            // m x N
   const double* x0 = nullptr;                  // n
 
-  // Model parameters (the model's own layout, filled by mpc.cpp).
-  const double* parameters = nullptr;
+  // The model's parameters: the physics templates' own structs (mppi_jump/physics/).
+  const CartPoleParameters* cartpole = nullptr;
+  const physics::QuadrotorModelParameters* quadrotor = nullptr;
   // The linear system's matrices: A (n x n), G (n x m), B (n x p), H (n x q), Q, Q_final.
   const double *A = nullptr, *G = nullptr, *B = nullptr, *H = nullptr, *Q = nullptr,
                *Q_final = nullptr;
-};
-
-/// Cart pole parameters, in this order, in KernelProblem::parameters.
-enum CartPoleParameter : int {
-  cp_cart_mass, cp_pole_mass, cp_pole_length, cp_gravity, cp_weight_position, cp_weight_velocity,
-  cp_weight_angle, cp_weight_angular_velocity, cp_terminal_weight, cp_count
-};
-/// Quadrotor parameters, in this order.
-enum QuadrotorParameter : int {
-  qr_mass, qr_time_constant, qr_gravity, qr_target_x, qr_target_y, qr_target_z,
-  qr_weight_position, qr_weight_velocity, qr_weight_attitude, qr_weight_rate, qr_floor_penalty,
-  qr_terminal_weight, qr_count
 };
 
 /// Where the rollouts write. Costs and perturbations always; the full records only when the

@@ -67,7 +67,7 @@ struct Optimizer::State {
   bool batched = false;
   int M = 0, N = 0, m = 0;
   // Constant matrices of the kernel (column-major copies), the problem that points into them.
-  std::vector<double> L, L_J, J, noise_metric, map, sigma_d_inverse, parameters, linear[6];
+  std::vector<double> L, L_J, J, noise_metric, map, sigma_d_inverse, linear[6];
   Matrix metric;  // 𝒢, for the control cost ½ λ uᵀ𝒢u of each step
   std::vector<double> control_cost;
   KernelProblem problem;
@@ -141,16 +141,11 @@ Optimizer::Optimizer(const System& system, const reference::Sampler& sampler)
   pr.control_cost = st.control_cost.data();
 
   if (const auto* cp = dynamic_cast<const CartPole*>(&system)) {
-    const CartPoleParameters& p = cp->parameters();
     pr.model = BatchedModel::cartpole;
-    st.parameters = {p.cart_mass, p.pole_mass, p.pole_length, p.gravity, p.weight_position,
-                     p.weight_velocity, p.weight_angle, p.weight_angular_velocity, p.terminal_weight};
+    pr.cartpole = &cp->parameters();  // the system outlives the optimizer
   } else if (const auto* qr = dynamic_cast<const Quadrotor*>(&system)) {
-    const QuadrotorParameters& p = qr->parameters();
     pr.model = BatchedModel::quadrotor;
-    st.parameters = {p.mass, p.time_constant, p.gravity, p.target.x(), p.target.y(), p.target.z(),
-                     p.weight_position, p.weight_velocity, p.weight_attitude, p.weight_rate,
-                     p.floor_penalty, p.terminal_weight};
+    pr.quadrotor = &qr->model_parameters();
   } else {
     const LinearSystemMatrices& lm = dynamic_cast<const LinearSystem&>(system).matrices();
     pr.model = BatchedModel::linear;
@@ -163,7 +158,6 @@ Optimizer::Optimizer(const System& system, const reference::Sampler& sampler)
     pr.Q = st.linear[4].data();
     pr.Q_final = st.linear[5].data();
   }
-  pr.parameters = st.parameters.data();
 }
 
 Optimizer::~Optimizer() = default;

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "mppi_jump/elementary.hpp"
+#include "mppi_jump/physics/reference_scalar.hpp"
 
 namespace mppi_jump {
 
@@ -14,39 +14,40 @@ double angle_from_upright(double theta) {
   return std::remainder(theta - std::numbers::pi, 2.0 * std::numbers::pi);
 }
 
-// f(x) of Eq. (4): the cart pole's accelerations with F = 0
+namespace {
+using Model = physics::CartPoleModel<physics::ReferenceScalar>;
+}  // namespace
+
+// f(x) of Eq. (4), from the physics template (the kernels run the same source on SIMD lanes)
 Vector CartPole::drift(const Vector& x) const {
-  const auto& p = parameters_;
-  const auto [s, c] = elementary::sincos(x[2]);
-  const double w = x[3];
-  const double d = p.cart_mass + p.pole_mass * s * s;
-  Vector f(4);
-  f << x[1], p.pole_mass * s * (p.pole_length * w * w + p.gravity * c) / d, w,
-      (-p.pole_mass * p.pole_length * w * w * c * s - (p.cart_mass + p.pole_mass) * p.gravity * s) /
-          (p.pole_length * d);
+  const Model model{parameters_};
+  Model::Local local;
+  model.prepare(x.data(), local);
+  Vector f(Model::n);
+  model.drift(x.data(), local, f.data());
   return f;
 }
 
-// G(x) of Eq. (4): how the force enters the accelerations
+// G(x) of Eq. (4)
 Matrix CartPole::control_matrix(const Vector& x) const {
-  const auto& p = parameters_;
-  const auto [s, c] = elementary::sincos(x[2]);
-  const double d = p.cart_mass + p.pole_mass * s * s;
-  Matrix G(4, 1);
-  G << 0.0, 1.0 / d, 0.0, -c / (p.pole_length * d);
+  const Model model{parameters_};
+  Model::Local local;
+  model.prepare(x.data(), local);
+  Matrix G = Matrix::Zero(Model::n, Model::m);
+  model.control_matrix(x.data(), local, G.data());
   return G;
 }
 
+// q(x) of Eq. (3)
 double CartPole::state_cost(const Vector& x) const {
-  const auto& p = parameters_;
-  const double up = 1.0 + elementary::sincos(x[2]).cos;  // 0 upright, 2 hanging
-  return p.weight_position * x[0] * x[0] + p.weight_velocity * x[1] * x[1] +
-         p.weight_angle * up * up + p.weight_angular_velocity * x[3] * x[3];
+  const Model model{parameters_};
+  Model::Local local;
+  model.prepare(x.data(), local);
+  return model.state_cost(x.data(), local);
 }
 
-double CartPole::terminal_cost(const Vector& x) const {
-  return parameters_.terminal_weight * state_cost(x);
-}
+// φ(x) of Eq. (1)
+double CartPole::terminal_cost(const Vector& x) const { return Model{parameters_}.terminal_cost(x.data()); }
 
 Vector CartPole::control_lower() const { return Vector::Constant(1, -parameters_.force_limit); }
 Vector CartPole::control_upper() const { return Vector::Constant(1, parameters_.force_limit); }

@@ -2,58 +2,54 @@
 
 #include <cmath>
 
+#include "mppi_jump/physics/reference_scalar.hpp"
+
 namespace mppi_jump {
 
 namespace {
+using Model = physics::QuadrotorModel<physics::ReferenceScalar>;
 // Layout of the 13 states.
-constexpr int P = 0, V = 3, Q = 6, W = 10;
+constexpr int P = Model::P, Q = Model::Q;
 
-// R(q) e₃ for q = (w, x, y, z): the body z axis in the world frame.
-Eigen::Vector3d body_z(const Vector& s) {
-  const double w = s[Q], x = s[Q + 1], y = s[Q + 2], z = s[Q + 3];
-  return {2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)};
+physics::QuadrotorModelParameters model_parameters_of(const QuadrotorParameters& p) {
+  return {p.mass, p.time_constant, p.gravity, {p.target.x(), p.target.y(), p.target.z()}, p.weight_position,
+          p.weight_velocity, p.weight_attitude, p.weight_rate, p.floor_penalty, p.terminal_weight};
 }
 }  // namespace
 
-Quadrotor::Quadrotor(QuadrotorParameters parameters) : parameters_(parameters) {}
+Quadrotor::Quadrotor(QuadrotorParameters parameters)
+    : parameters_(parameters), model_(model_parameters_of(parameters)) {}
 
-// f(x) of Eq. (4): ṗ = v, v̇ = g (R(q) e₃ − e₃) (hover thrust), q̇ = ½ q ⊗ (0, ω), ω̇ = −ω/τ
+// f(x) of Eq. (4), from the physics template (the kernels run the same source on SIMD lanes)
 Vector Quadrotor::drift(const Vector& s) const {
-  Vector f = Vector::Zero(13);
-  f.segment<3>(P) = s.segment<3>(V);
-  f.segment<3>(V) = parameters_.gravity * (body_z(s) - Eigen::Vector3d::UnitZ());
-  const double w = s[Q], x = s[Q + 1], y = s[Q + 2], z = s[Q + 3];
-  const double a = s[W], b = s[W + 1], c = s[W + 2];
-  // Hamilton product q ⊗ (0, ω)
-  f[Q] = 0.5 * (-x * a - y * b - z * c);
-  f[Q + 1] = 0.5 * (w * a + y * c - z * b);
-  f[Q + 2] = 0.5 * (w * b + z * a - x * c);
-  f[Q + 3] = 0.5 * (w * c + x * b - y * a);
-  f.segment<3>(W) = -s.segment<3>(W) / parameters_.time_constant;
+  const Model model{model_};
+  Model::Local local;
+  model.prepare(s.data(), local);
+  Vector f(Model::n);
+  model.drift(s.data(), local, f.data());
   return f;
 }
 
-// G(x) of Eq. (4): rates through ω̇ = u_ω/τ, thrust from hover through v̇ = (u_T/m) R(q) e₃
+// G(x) of Eq. (4)
 Matrix Quadrotor::control_matrix(const Vector& s) const {
-  Matrix G = Matrix::Zero(13, 4);
-  G.block<3, 3>(W, 0) = Eigen::Matrix3d::Identity() / parameters_.time_constant;
-  G.block<3, 1>(V, 3) = body_z(s) / parameters_.mass;
+  const Model model{model_};
+  Model::Local local;
+  model.prepare(s.data(), local);
+  Matrix G = Matrix::Zero(Model::n, Model::m);
+  model.control_matrix(s.data(), local, G.data());
   return G;
 }
 
+// q(x) of Eq. (3)
 double Quadrotor::state_cost(const Vector& s) const {
-  const auto& p = parameters_;
-  double cost = p.weight_position * (s.segment<3>(P) - p.target).squaredNorm() +
-                p.weight_velocity * s.segment<3>(V).squaredNorm() +
-                p.weight_attitude * s.segment<3>(Q + 1).squaredNorm() +
-                p.weight_rate * s.segment<3>(W).squaredNorm();
-  if (s[P + 2] < 0) cost += p.floor_penalty;
-  return cost;
+  const Model model{model_};
+  Model::Local local;
+  model.prepare(s.data(), local);
+  return model.state_cost(s.data(), local);
 }
 
-double Quadrotor::terminal_cost(const Vector& s) const {
-  return parameters_.terminal_weight * state_cost(s);
-}
+// φ(x) of Eq. (1)
+double Quadrotor::terminal_cost(const Vector& s) const { return Model{model_}.terminal_cost(s.data()); }
 
 Vector Quadrotor::control_lower() const {
   Vector lo(4);
@@ -76,10 +72,7 @@ Vector Quadrotor::default_initial_state() const {
   return s;
 }
 
-void Quadrotor::normalize_state(Vector& s) const {
-  const double norm = s.segment<4>(Q).norm();
-  if (norm > 0) s.segment<4>(Q) /= norm;
-}
+void Quadrotor::normalize_state(Vector& s) const { Model{model_}.normalize_state(s.data()); }
 
 TaskOutcome Quadrotor::evaluate_task(const Matrix& states, double /*dt*/) const {
   for (Eigen::Index t = 0; t < states.cols(); ++t)

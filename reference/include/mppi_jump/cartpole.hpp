@@ -4,26 +4,12 @@
 /// θ = π upright; control: the force F on the cart; noise through the force channel (B = H = G).
 ///   ẍ = (F + m_p sinθ (l θ̇² + g cosθ)) / (m_c + m_p sin²θ)
 ///   θ̈ = (−F cosθ − m_p l θ̇² cosθ sinθ − (m_c + m_p) g sinθ) / (l (m_c + m_p sin²θ))
+#include "mppi_jump/physics/cartpole.hpp"
 #include "mppi_jump/system.hpp"
 
 namespace mppi_jump {
 
-struct CartPoleParameters {
-  double cart_mass = 1.0;    ///< m_c [kg]
-  double pole_mass = 1.0;    ///< m_p [kg], a point mass
-  double pole_length = 1.0;  ///< l [m]
-  double gravity = 9.81;     ///< g [m/s²]
-  double force_limit = 5.0;  ///< |F| ≤ limit [N]
-  /// Swing-up cost q = w_x x² + w_v ẋ² + w_θ (1 + cos θ)² + w_ω θ̇² (Georgia Tech MPPI form).
-  double weight_position = 1.0;
-  double weight_velocity = 1.0;
-  double weight_angle = 500.0;
-  double weight_angular_velocity = 1.0;
-  double terminal_weight = 0.0;  ///< φ = terminal_weight · q(x_N)
-  /// Task: upright within this angle [rad] through the final `success_window` seconds.
-  double success_angle = 0.3;
-  double success_window = 1.0;
-};
+// CartPoleParameters: mppi_jump/physics/cartpole.hpp, with f, G, q and φ.
 
 class CartPole final : public ControlChannelSystem {
  public:

@@ -9,6 +9,7 @@
 /// Why from hover: Eq. (14) fixes the control cost at R = λ Σ_D⁻¹; measured from zero it
 /// would charge hovering itself (≈ ½ λ (m g)²/σ_T² per second) and pull every sample down.
 /// The quaternion is renormalised after every step.
+#include "mppi_jump/physics/quadrotor.hpp"
 #include "mppi_jump/system.hpp"
 
 namespace mppi_jump {
@@ -36,6 +37,8 @@ class Quadrotor final : public ControlChannelSystem {
  public:
   explicit Quadrotor(QuadrotorParameters parameters = {});
   const QuadrotorParameters& parameters() const { return parameters_; }
+  /// The parameters f, G, q and φ read (mppi_jump/physics/quadrotor.hpp), from parameters().
+  const physics::QuadrotorModelParameters& model_parameters() const { return model_; }
 
   std::string name() const override { return "quadrotor"; }
   Eigen::Index state_dim() const override { return 13; }
@@ -53,6 +56,7 @@ class Quadrotor final : public ControlChannelSystem {
 
  private:
   QuadrotorParameters parameters_;
+  physics::QuadrotorModelParameters model_;
 };
 
 }  // namespace mppi_jump

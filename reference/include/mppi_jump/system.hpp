@@ -15,10 +15,35 @@
 ///  - You get: reference::sample_rollouts, reference::optimize_control_sequence (Eq. 36 or
 ///    49) and reference::run_episode (Algorithm 1), and the same from optimized/, which runs
 ///    your system on the per-sample kernel with the samples in parallel (the same numbers bit
-///    for bit). The batched SIMD fast path needs a model written for the kernel
-///    (optimized/include/mppi_jump/optimized/mpc.hpp says how).
+///    for bit). The batched SIMD fast path needs the physics in the templated form below
+///    (optimized/include/mppi_jump/optimized/mpc.hpp says how it reaches the kernel).
 ///  - Every function must be a pure function of its arguments (no state changed between
 ///    calls): optimized/ calls them from several threads at once.
+///
+/// The templated form (mppi_jump/physics/cartpole.hpp and quadrotor.hpp are the shipped ones):
+/// a system whose noise enters through its controls (B = H = G) writes f, G, q, φ and the
+/// projection once, as a struct template on the scalar primitives S, with a plain parameter
+/// struct and no includes, so that the reference instantiates it on double
+/// (S = physics::ReferenceScalar) and a batched kernel on SIMD lanes, with the same operations
+/// in the same order by construction:
+///     template <class S> struct MyModel {
+///       using T = typename S::Real;                  // double, or W lanes of doubles
+///       static constexpr int n = 2, m = 1;
+///       static constexpr bool control_pattern[n * m] = {false, true};  // G's non-zeros
+///       MyParameters p;                               // a plain aggregate of doubles
+///       struct Local { T s, c; };                     // what f, G and q share at one x
+///       void prepare(const T* x, Local& l) const { S::sincos(x[0], l.s, l.c); }
+///       void drift(const T* x, const Local& l, T* f) const;           // f(x), n
+///       void control_matrix(const T* x, const Local& l, T* G) const;  // G(x), n x m
+///       T state_cost(const T* x, const Local& l) const;               // q(x)
+///       T terminal_cost(const T* x) const;                            // φ(x)
+///       void normalize_state(T* x) const {}                           // the projection
+///     };
+/// The bodies are plain arithmetic on T and double, plus S::constant(c), S::sincos, S::sqrt
+/// and S::select(condition, yes, no) in place of a branch (physics/reference_scalar.hpp).
+/// control_matrix writes the entries control_pattern marks (column-major); the others are
+/// zero. The ControlChannelSystem's functions call the template on Eigen's storage
+/// (reference/src/cartpole.cpp shows the few lines).
 #include <string>
 
 #include "mppi_jump/types.hpp"

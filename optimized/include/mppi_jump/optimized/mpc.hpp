@@ -21,11 +21,15 @@
 /// The fast path: a system gets the batched kernel when it is one of the shipped systems —
 /// CartPole, Quadrotor, or a LinearSystem with n <= 12 and m, p, q <= 6 — (has_batched_kernel).
 /// Any other System (a user's own) runs here too, on the per-sample reference kernel with
-/// the samples in parallel: the same numbers, a smaller speed-up. To give a system of your own
-/// the fast path, write a model struct in optimized/src/kernel.inl (its f, G, B, H, q and φ
-/// on SIMD lanes, in the operation order of your System's functions: see CartPoleModel),
-/// add it to BatchedModel and to the selection in optimized/src/mpc.cpp, and add it to the
-/// cross-check suite, which proves the orders match.
+/// the samples in parallel: the same numbers, a smaller speed-up. The cart pole's and the
+/// quadrotor's f, G, q, φ and projection are not written for the kernel: they are the physics
+/// templates of mppi_jump/physics/ (the templated form, mppi_jump/system.hpp), which
+/// reference/src/<system>.cpp instantiates on double and optimized/src/kernel.inl on SIMD
+/// lanes (ControlChannelModel: the Euler step around them, in the reference's Eigen order).
+/// Giving a system of your own the fast path today means: write it in the templated form, make
+/// its System call the template, and in optimized/ add it to BatchedModel, to the switch in
+/// kernel.inl's rollouts() and to the selection in src/mpc.cpp, and add it to the cross-check
+/// suite (tests/crosscheck), which proves the summation structure matches.
 #include <memory>
 #include <string>
 #include <vector>
