@@ -2,9 +2,11 @@
 // this CPU has: SLEEF's vector functions against the scalar ones the reference calls, the
 // Eigen summation orders the kernels reproduce against Eigen itself, and the lane-parallel
 // Philox against Random123's. A change of SLEEF, Eigen or the build flags that would break
-// the bit-identity of optimized/ fails here first, with the function named.
+// the bit-identity of optimized/ fails here first, with the function named. One test per
+// instruction set the kernels are built for; one this CPU lacks is skipped, by name.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -18,15 +20,24 @@ using optimized::detail::IsaKernels;
 
 namespace {
 
-std::vector<const IsaKernels*> kernels_of_this_cpu() {
-  std::vector<const IsaKernels*> all;
-  for (const std::string& name : optimized::available_instruction_sets()) {
-    if (name == "sse2") all.push_back(&optimized::detail::kernels_sse2());
-    if (name == "avx2") all.push_back(&optimized::detail::kernels_avx2());
-    if (name == "avx512") all.push_back(&optimized::detail::kernels_avx512());
-  }
-  return all;
+const IsaKernels& kernels_named(const std::string& name) {
+  if (name == "avx512") return optimized::detail::kernels_avx512();
+  if (name == "avx2") return optimized::detail::kernels_avx2();
+  return optimized::detail::kernels_sse2();
 }
+
+// The kernels of the parameter's instruction set; the test is skipped where the CPU lacks it.
+class KernelPrimitives : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    const std::vector<std::string> here = optimized::available_instruction_sets();
+    if (std::find(here.begin(), here.end(), GetParam()) == here.end())
+      GTEST_SKIP() << "this CPU lacks " << GetParam() << ": its kernels are not checked on this machine";
+    k = &kernels_named(GetParam());
+    ASSERT_EQ(k->name, GetParam());
+  }
+  const IsaKernels* k = nullptr;
+};
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -34,7 +45,7 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 
 // 2·10⁶ arguments per instruction set: the Box–Muller range (0, 1) and 2π(0, 1), the cart
 // pole's angles (|θ| up to 10⁴ rad), tiny and huge magnitudes.
-TEST(KernelPrimitives, SleefVectorFunctionsEqualTheScalarOnes) {
+TEST_P(KernelPrimitives, SleefVectorFunctionsEqualTheScalarOnes) {
   std::mt19937_64 rng(20261214);
   std::uniform_real_distribution<double> unit(0.0, 1.0), angle(-1e4, 1e4), exponent(-300, 300);
   const int count = 2'000'000;
@@ -47,70 +58,64 @@ TEST(KernelPrimitives, SleefVectorFunctionsEqualTheScalarOnes) {
       default: x[i] = std::pow(10.0, exponent(rng)); break;
     }
   }
-  for (const IsaKernels* k : kernels_of_this_cpu()) {
-    SCOPED_TRACE(k->name);
-    k->elementary(x.data(), count, lg.data(), s.data(), c.data());
-    long bad_log = 0, bad_sin = 0, bad_cos = 0;
-    for (int i = 0; i < count; ++i) {
-      const elementary::SineCosine sc = elementary::sincos(x[i]);
-      if (x[i] > 0) bad_log += !same_bits(lg[i], elementary::log(x[i]));  // log < 0: NaN, any payload
-      bad_sin += !same_bits(s[i], sc.sin);
-      bad_cos += !same_bits(c[i], sc.cos);
-    }
-    EXPECT_EQ(bad_log, 0);
-    EXPECT_EQ(bad_sin, 0);
-    EXPECT_EQ(bad_cos, 0);
+  k->elementary(x.data(), count, lg.data(), s.data(), c.data());
+  long bad_log = 0, bad_sin = 0, bad_cos = 0;
+  for (int i = 0; i < count; ++i) {
+    const elementary::SineCosine sc = elementary::sincos(x[i]);
+    if (x[i] > 0) bad_log += !same_bits(lg[i], elementary::log(x[i]));  // log < 0: NaN, any payload
+    bad_sin += !same_bits(s[i], sc.sin);
+    bad_cos += !same_bits(c[i], sc.cos);
   }
+  EXPECT_EQ(bad_log, 0);
+  EXPECT_EQ(bad_sin, 0);
+  EXPECT_EQ(bad_cos, 0);
 }
 
-TEST(KernelPrimitives, EigenOrdersOfDotAndMatrixVectorProducts) {
+TEST_P(KernelPrimitives, EigenOrdersOfDotAndMatrixVectorProducts) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> d(-3, 3);
-  for (const IsaKernels* k : kernels_of_this_cpu()) {
-    SCOPED_TRACE(k->name);
-    for (int size = 1; size <= 13; ++size) {
-      long bad_dot = 0, bad_row = 0, differs_from_sequential = 0;
-      for (int trial = 0; trial < 4000; ++trial) {
-        Vector a(size), b(size);
-        for (int i = 0; i < size; ++i) {
-          a[i] = d(rng);
-          b[i] = d(rng);
-        }
-        const double eigen = a.dot(b);
-        bad_dot += !same_bits(k->dot(a.data(), b.data(), size), eigen);
-        double sequential = 0;
-        for (int i = 0; i < size; ++i) sequential = a[i] * b[i] + sequential;
-        differs_from_sequential += !same_bits(sequential, eigen);
-        const int rows = 1 + trial % 5;
-        Matrix A(rows, size);
-        for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = d(rng);
-        const Vector Ab = A * b;
-        for (int i = 0; i < rows; ++i) bad_row += !same_bits(k->matvec_row(A.data(), rows, size, i, b.data()), Ab[i]);
+  for (int size = 1; size <= 13; ++size) {
+    long bad_dot = 0, bad_row = 0, differs_from_sequential = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+      Vector a(size), b(size);
+      for (int i = 0; i < size; ++i) {
+        a[i] = d(rng);
+        b[i] = d(rng);
       }
-      EXPECT_EQ(bad_dot, 0) << "dot, size " << size;
-      EXPECT_EQ(bad_row, 0) << "matrix-vector, columns " << size;
-      // The orders are not trivially the same: from 4 terms on, Eigen's dot is not sequential.
-      if (size >= 4) EXPECT_GT(differs_from_sequential, 0) << size;
+      const double eigen = a.dot(b);
+      bad_dot += !same_bits(k->dot(a.data(), b.data(), size), eigen);
+      double sequential = 0;
+      for (int i = 0; i < size; ++i) sequential = a[i] * b[i] + sequential;
+      differs_from_sequential += !same_bits(sequential, eigen);
+      const int rows = 1 + trial % 5;
+      Matrix A(rows, size);
+      for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = d(rng);
+      const Vector Ab = A * b;
+      for (int i = 0; i < rows; ++i) bad_row += !same_bits(k->matvec_row(A.data(), rows, size, i, b.data()), Ab[i]);
+    }
+    EXPECT_EQ(bad_dot, 0) << "dot, size " << size;
+    EXPECT_EQ(bad_row, 0) << "matrix-vector, columns " << size;
+    // The orders are not trivially the same: from 4 terms on, Eigen's dot is not sequential.
+    if (size >= 4) EXPECT_GT(differs_from_sequential, 0) << size;
+  }
+}
+
+TEST_P(KernelPrimitives, PhiloxLanesEqualRandom123) {
+  std::mt19937_64 rng(11);
+  std::vector<unsigned long long> words(4 * static_cast<std::size_t>(k->lanes));
+  for (int trial = 0; trial < 2000; ++trial) {
+    const unsigned long long c0 = rng(), c1 = rng(), c2 = rng(), c3 = rng() % 4, k0 = rng(), k1 = rng() % 200;
+    for (int variant : {4, 2}) {
+      k->philox(c0, c1, c2, c3, k0, k1, variant, words.data());
+      for (int lane = 0; lane < k->lanes; ++lane) {
+        const NoiseKey key{k0, static_cast<Purpose>(k1), c0, c1 + static_cast<unsigned long long>(lane), c2};
+        const auto expected = reference::philox_block(key, c3);
+        for (int w = 0; w < (variant == 2 ? 2 : 4); ++w)
+          ASSERT_EQ(words[w * k->lanes + lane], expected[w]) << "variant " << variant << " lane " << lane << " word " << w;
+      }
     }
   }
 }
 
-TEST(KernelPrimitives, PhiloxLanesEqualRandom123) {
-  std::mt19937_64 rng(11);
-  for (const IsaKernels* k : kernels_of_this_cpu()) {
-    SCOPED_TRACE(k->name);
-    std::vector<unsigned long long> words(4 * static_cast<std::size_t>(k->lanes));
-    for (int trial = 0; trial < 2000; ++trial) {
-      const unsigned long long c0 = rng(), c1 = rng(), c2 = rng(), c3 = rng() % 4, k0 = rng(), k1 = rng() % 200;
-      for (int variant : {4, 2}) {
-        k->philox(c0, c1, c2, c3, k0, k1, variant, words.data());
-        for (int lane = 0; lane < k->lanes; ++lane) {
-          const NoiseKey key{k0, static_cast<Purpose>(k1), c0, c1 + static_cast<unsigned long long>(lane), c2};
-          const auto expected = reference::philox_block(key, c3);
-          for (int w = 0; w < (variant == 2 ? 2 : 4); ++w)
-            ASSERT_EQ(words[w * k->lanes + lane], expected[w]) << "variant " << variant << " lane " << lane << " word " << w;
-        }
-      }
-    }
-  }
-}
+INSTANTIATE_TEST_SUITE_P(InstructionSets, KernelPrimitives, ::testing::Values("sse2", "avx2", "avx512"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });

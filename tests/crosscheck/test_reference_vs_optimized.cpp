@@ -6,6 +6,7 @@
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 
@@ -216,6 +217,51 @@ Quadrotor unusual_quadrotor() {
   p.start = {0.5, -0.3, 0.05};  // near the floor: some samples cross z = 0
   return Quadrotor(p);
 }
+
+// The instruction sets the kernels are built for (optimized/src/dispatch.cpp). The tests above
+// and below loop over the CPU's own; this suite has one test per built instruction set, so
+// one the CPU lacks is reported as skipped, by name, instead of being left out silently.
+const std::vector<std::string> kBuiltInstructionSets = {"avx512", "avx2", "sse2"};
+
+TEST(ReferenceVsOptimized, TheTestsKnowEveryInstructionSetOfThisCpu) {
+  for (const std::string& name : optimized::available_instruction_sets())
+    EXPECT_NE(std::find(kBuiltInstructionSets.begin(), kBuiltInstructionSets.end(), name),
+              kBuiltInstructionSets.end())
+        << name;
+}
+
+class ReferenceVsOptimizedOnInstructionSet : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReferenceVsOptimizedOnInstructionSet, ShippedSystems) {
+  const std::vector<std::string> here = optimized::available_instruction_sets();
+  if (std::find(here.begin(), here.end(), GetParam()) == here.end())
+    GTEST_SKIP() << "this CPU lacks " << GetParam() << ": no test in this file ran its kernels";
+  const std::string isa = optimized::instruction_set();
+  optimized::set_instruction_set(GetParam());
+  ASSERT_EQ(optimized::instruction_set(), GetParam());
+  const CartPole cartpole = unusual_cartpole();
+  const Quadrotor quadrotor = unusual_quadrotor();
+  const LinearSystem linear = general_linear_system();
+  for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
+           {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
+    SCOPED_TRACE(system->name());
+    SamplerSettings s = settings_for(*system, 37, 25, dt);
+    s.jump_rate = 10.0;
+    const reference::Sampler sampler = reference::make_sampler(*system, s);
+    const Vector x = system->default_initial_state();
+    const ControlSequence U = wavy_controls(*system, 25);
+    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(*system, sampler, x, U, 5),
+                              reference::sample_rollouts(*system, sampler, x, U, 5)));
+    EXPECT_TRUE(same_iteration(
+        optimized::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5),
+        reference::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5)));
+  }
+  optimized::set_instruction_set(isa);
+}
+
+INSTANTIATE_TEST_SUITE_P(InstructionSets, ReferenceVsOptimizedOnInstructionSet,
+                         ::testing::ValuesIn(kBuiltInstructionSets),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 // Every setting that changes the kernel's path, on every shipped system.
 TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
