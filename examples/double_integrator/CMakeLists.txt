@@ -9,3 +9,7 @@ find_package(mppi_jump 0.2 CONFIG REQUIRED)
 add_executable(double_integrator main.cpp)
 # optimized brings reference with it (the same API; one target each if you want only one).
 target_link_libraries(double_integrator PRIVATE mppi_jump::optimized)
+# The model's batched SIMD kernels, one per instruction set, from the templated physics:
+# declares damped_double_integrator_batched_kernels() (main.cpp).
+mppi_jump_add_batched_model(double_integrator NAME damped_double_integrator
+                            HEADER damped_double_integrator.hpp MODEL ::DampedDoubleIntegratorModel)

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "kernel_api.hpp"
+#include "mppi_jump/optimized/detail/kernel_api.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 

@@ -4,24 +4,14 @@
 #include <immintrin.h>
 #include <sleef.h>
 
-#include "kernel_api.hpp"
+#include "mppi_jump/optimized/detail/kernel_api.hpp"
 
 namespace mppi_jump::optimized::detail {
 namespace isa_avx2 {
 namespace {
-constexpr int W = 4;
-typedef double vd __attribute__((vector_size(32)));
-typedef unsigned long long vu __attribute__((vector_size(32)));
-typedef long long vm __attribute__((vector_size(32)));
-inline vd vsqrt(vd a) { return (vd)_mm256_sqrt_pd((__m256d)a); }
-inline vu vmul32(vu a, vu b) { return (vu)_mm256_mul_epu32((__m256i)a, (__m256i)b); }
-inline vd vlog(vd a) { return (vd)Sleef_cinz_logd4_u10avx((__m256d)a); }
-inline void vsincos(vd a, vd& s, vd& c) {
-  const Sleef___m256d_2 r = Sleef_cinz_sincosd4_u10avx((__m256d)a);
-  s = (vd)r.x;
-  c = (vd)r.y;
-}
-#include "kernel.inl"
+#include "mppi_jump/optimized/detail/lanes_avx2.inl"
+#include "mppi_jump/optimized/detail/kernel.inl"
+#include "kernel_shipped.inl"
 }  // namespace
 }  // namespace isa_avx2
 

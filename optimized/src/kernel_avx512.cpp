@@ -4,24 +4,14 @@
 #include <immintrin.h>
 #include <sleef.h>
 
-#include "kernel_api.hpp"
+#include "mppi_jump/optimized/detail/kernel_api.hpp"
 
 namespace mppi_jump::optimized::detail {
 namespace isa_avx512 {
 namespace {
-constexpr int W = 8;
-typedef double vd __attribute__((vector_size(64)));
-typedef unsigned long long vu __attribute__((vector_size(64)));
-typedef long long vm __attribute__((vector_size(64)));
-inline vd vsqrt(vd a) { return (vd)_mm512_sqrt_pd((__m512d)a); }
-inline vu vmul32(vu a, vu b) { return (vu)_mm512_mul_epu32((__m512i)a, (__m512i)b); }
-inline vd vlog(vd a) { return (vd)Sleef_cinz_logd8_u10avx512fnofma((__m512d)a); }
-inline void vsincos(vd a, vd& s, vd& c) {
-  const Sleef___m512d_2 r = Sleef_cinz_sincosd8_u10avx512fnofma((__m512d)a);
-  s = (vd)r.x;
-  c = (vd)r.y;
-}
-#include "kernel.inl"
+#include "mppi_jump/optimized/detail/lanes_avx512.inl"
+#include "mppi_jump/optimized/detail/kernel.inl"
+#include "kernel_shipped.inl"
 }  // namespace
 }  // namespace isa_avx512
 

@@ -4,9 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 
-#include "kernel_api.hpp"
+#include "mppi_jump/optimized/detail/kernel_api.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/quadrotor.hpp"
@@ -53,6 +54,7 @@ std::vector<SampleRollout> parallel_reference_rollouts(const System& system, con
 
 bool has_batched_kernel(const System& system) {
   if (dynamic_cast<const CartPole*>(&system) || dynamic_cast<const Quadrotor*>(&system)) return true;
+  if (dynamic_cast<const BatchedSystem*>(&system) && dynamic_cast<const ControlChannelSystem*>(&system)) return true;
   if (dynamic_cast<const LinearSystem*>(&system))
     return system.state_dim() <= batched_limits::max_linear_state &&
            system.control_dim() <= batched_limits::max_linear_channels &&
@@ -65,6 +67,8 @@ struct Optimizer::State {
   const System& system;
   const reference::Sampler& sampler;
   bool batched = false;
+  const BatchedSystem* user = nullptr;  // a user's model on its own kernels
+  BatchedKernels user_kernels;
   int M = 0, N = 0, m = 0;
   // Constant matrices of the kernel (column-major copies), the problem that points into them.
   std::vector<double> L, L_J, J, noise_metric, map, sigma_d_inverse, linear[6];
@@ -146,6 +150,11 @@ Optimizer::Optimizer(const System& system, const reference::Sampler& sampler)
   } else if (const auto* qr = dynamic_cast<const Quadrotor*>(&system)) {
     pr.model = BatchedModel::quadrotor;
     pr.quadrotor = &qr->model_parameters();
+  } else if (const auto* user = dynamic_cast<const BatchedSystem*>(&system)) {
+    pr.model = BatchedModel::user;
+    pr.user_parameters = user->batched_parameters();
+    st.user = user;
+    st.user_kernels = user->batched_kernels();
   } else {
     const LinearSystemMatrices& lm = dynamic_cast<const LinearSystem&>(system).matrices();
     pr.model = BatchedModel::linear;
@@ -202,6 +211,17 @@ std::vector<SampleRollout> Optimizer::sample_rollouts(const Vector& x, const Con
 
 namespace {
 
+// The kernels of the chosen instruction set: the shipped ones, or the user's model's own.
+const detail::IsaKernels& kernels_of(const Optimizer::State& st) {
+  const detail::IsaKernels& active = detail::active_kernels();
+  if (!st.user) return active;
+  const detail::IsaKernels* k = std::strcmp(active.name, "avx512") == 0 ? st.user_kernels.avx512
+                                : std::strcmp(active.name, "avx2") == 0 ? st.user_kernels.avx2
+                                                                        : st.user_kernels.sse2;
+  if (!k) throw InvalidSetting("instruction_set", std::string("the system's batched kernels have no ") + active.name);
+  return *k;
+}
+
 // Algorithm 1's sampling loop (the batched kernel over blocks of samples, in parallel) and,
 // given a law, the weights and the weighted mean of the perturbations.
 void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& controls, std::uint64_t k,
@@ -250,7 +270,7 @@ void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& 
   // the same parallel region (one fork and join per iteration), the weights (serial, the
   // reference's function, O(M)) and Σ_s w_s δu^s with the (step, control) entries split over
   // the threads, each entry summed in sample order: the numbers do not depend on the split.
-  const detail::IsaKernels& kernels = detail::active_kernels();
+  const detail::IsaKernels& kernels = kernels_of(st);
   const int block = kernels.lanes * 4;
   const int blocks = (st.M + block - 1) / block;
   const int entries = st.m * st.N;

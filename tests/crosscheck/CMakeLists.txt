@@ -32,3 +32,9 @@ if(NOT MPPI_JUMP_SANITIZE)
   gtest_discover_tests(crosscheck_allocations PROPERTIES LABELS crosscheck)
 endif()
 target_include_directories(crosscheck_reference_vs_optimized PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp
+
+# A user's model in the templated form on the batched kernels, built by the package's own
+# CMake function as an installed package's user would (batched_user_model.hpp).
+include(${PROJECT_SOURCE_DIR}/cmake/mppi_jump-batched.cmake)
+mppi_jump_add_batched_model(crosscheck_reference_vs_optimized NAME cart_pendulum
+                            HEADER batched_user_model.hpp MODEL ::mppi_jump_test::CartPendulumModel)

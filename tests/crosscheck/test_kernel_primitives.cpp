@@ -10,7 +10,7 @@
 #include <cstring>
 #include <random>
 
-#include "../../optimized/src/kernel_api.hpp"
+#include "mppi_jump/optimized/detail/kernel_api.hpp"
 #include "mppi_jump/elementary.hpp"
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/optimized/mpc.hpp"

@@ -14,8 +14,12 @@
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
+#include "mppi_jump/templated_system.hpp"
 #include "mppi_jump/validation.hpp"
 #include "mppi_jump_test/plain_algorithm1.hpp"
+
+#include "batched_user_model.hpp"
+#include "cart_pendulum_batched_kernels.hpp"
 
 using namespace mppi_jump;
 
@@ -439,6 +443,45 @@ RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedSettingsOfEveryShippedSyste
     RC_ASSERT(same_rollouts(optimized::sample_rollouts(system, sampler, x, U, k), expected));
   }
   optimized::set_instruction_set(isa);
+}
+
+// A user's model in the templated form, on batched kernels that mppi_jump_add_batched_model()
+// compiled (batched_user_model.hpp): the reference runs the template on double, the kernels on
+// lanes, bit for bit the same.
+class CartPendulum final : public physics::TemplatedSystem<mppi_jump_test::CartPendulumModel>,
+                           public optimized::BatchedSystem {
+ public:
+  std::string name() const override { return "cart pendulum"; }
+  Vector default_initial_state() const override { return Vector{{0.4, -0.2, 0.5}}; }
+  TaskOutcome evaluate_task(const Matrix&, double) const override { return {true, ""}; }
+  optimized::BatchedKernels batched_kernels() const override { return cart_pendulum_batched_kernels(); }
+  const void* batched_parameters() const override { return &parameters(); }
+};
+
+TEST(ReferenceVsOptimized, AUsersTemplatedModelOnItsOwnBatchedKernels) {
+  const CartPendulum system;
+  ASSERT_TRUE(optimized::has_batched_kernel(system));
+  {
+    const reference::Sampler sampler = reference::make_sampler(system, settings_for(system, 7, 5, 0.02));
+    EXPECT_TRUE(optimized::Optimizer(system, sampler).batched());
+  }
+  Case base{"cart pendulum", &system, settings_for(system, 37, 30, 0.05), system.default_initial_state(),
+            wavy_controls(system, 30)};
+  base.settings.sigma_d = full_covariance(2, 0.8);
+  base.settings.sigma_j = full_covariance(2, 3.0);
+  base.settings.jump_rate = 3.0;
+  expect_same_everything(base);
+  Case sde = base;
+  sde.name += ", sde scaling, brownian importance noise";
+  sde.settings.jump_scaling = JumpScaling::sde;
+  sde.settings.importance_noise = ImportanceNoise::brownian;
+  expect_same_everything(sde);
+  // The wall is reached (the projection and the penalty's select both take effect).
+  const reference::Sampler sampler = reference::make_sampler(system, base.settings);
+  bool clamped = false;
+  for (const SampleRollout& r : reference::sample_rollouts(system, sampler, base.x, base.controls, 5))
+    clamped = clamped || r.states.row(2).maxCoeff() == system.parameters().wall;
+  EXPECT_TRUE(clamped);
 }
 
 TEST(ReferenceVsOptimized, SystemsWithoutABatchedKernelUseTheReferenceKernel) {

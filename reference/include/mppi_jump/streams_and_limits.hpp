@@ -3,7 +3,7 @@
 /// the noise streams' purposes (part of the stream definition, mppi_jump/noise.hpp) and the
 /// largest dimensions the batched kernels hold in registers. Plain enums and constants only,
 /// no standard-library templates: the kernel translation units, compiled for AVX2 and
-/// AVX-512, include it (optimized/src/kernel_api.hpp says why that matters).
+/// AVX-512, include it (mppi_jump/optimized/detail/kernel_api.hpp says why).
 #include <cstdint>
 
 namespace mppi_jump {
@@ -20,8 +20,9 @@ enum class Purpose : std::uint64_t {
   test = 100,              ///< reserved for tests
 };
 
-/// Sizes of the batched kernels' register arrays (optimized/src/kernel.inl). A system larger
-/// than these runs on the per-sample path (optimized::has_batched_kernel).
+/// Sizes of the batched kernels' register arrays (mppi_jump/optimized/detail/kernel.inl). A
+/// linear system larger than these runs on the per-sample path (optimized::has_batched_kernel);
+/// a templated model larger than these does not compile (ControlChannelModel's static_assert).
 namespace batched_limits {
 constexpr int max_state = 13;            ///< n of any batched model (the quadrotor's 13)
 constexpr int max_channels = 6;          ///< m, p and q of any batched model

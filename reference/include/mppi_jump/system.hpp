@@ -30,7 +30,8 @@
 ///       using T = typename S::Real;                  // double, or W lanes of doubles
 ///       static constexpr int n = 2, m = 1;
 ///       static constexpr bool control_pattern[n * m] = {false, true};  // G's non-zeros
-///       MyParameters p;                               // a plain aggregate of doubles
+///       using Parameters = MyParameters;  // plain doubles, the same type for every S
+///       Parameters p;
 ///       struct Local { T s, c; };                     // what f, G and q share at one x
 ///       void prepare(const T* x, Local& l) const { S::sincos(x[0], l.s, l.c); }
 ///       void drift(const T* x, const Local& l, T* f) const;           // f(x), n
@@ -42,8 +43,10 @@
 /// The bodies are plain arithmetic on T and double, plus S::constant(c), S::sincos, S::sqrt
 /// and S::select(condition, yes, no) in place of a branch (physics/reference_scalar.hpp).
 /// control_matrix writes the entries control_pattern marks (column-major); the others are
-/// zero. The ControlChannelSystem's functions call the template on Eigen's storage
-/// (reference/src/cartpole.cpp shows the few lines).
+/// zero. physics::TemplatedSystem<MyModel> (mppi_jump/templated_system.hpp) is the
+/// ControlChannelSystem whose functions call the template on double; with optimized::
+/// BatchedSystem and the CMake function mppi_jump_add_batched_model() the same template runs on
+/// the batched kernels (examples/double_integrator).
 #include <string>
 
 #include "mppi_jump/types.hpp"

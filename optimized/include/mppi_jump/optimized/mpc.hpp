@@ -3,8 +3,8 @@
 /// mppi_jump::optimized), fast, with the reference's numbers bit for bit.
 ///
 /// What it changes and why:
-///  - Batched kernels (optimized/src/kernel.inl): W samples advance in lock-step in SIMD lanes
-///    (structure of arrays; W = 2, 4 or 8 doubles for SSE2, AVX2, AVX-512), with the Philox
+///  - Batched kernels (mppi_jump/optimized/detail/kernel.inl): W samples advance in lock-step
+///    in SIMD lanes (structure of arrays; W = 2, 4 or 8 doubles for SSE2, AVX2, AVX-512), with the Philox
 ///    streams, the Box–Muller transform, the dynamics, S, S̃ and δu computed in registers,
 ///    and no allocation. One build runs on any x86-64: the widest instruction set the CPU
 ///    has is picked at run time (instruction_set()).
@@ -19,17 +19,22 @@
 /// reference's own function, serial.
 ///
 /// The fast path: a system gets the batched kernel when it is one of the shipped systems —
-/// CartPole, Quadrotor, or a LinearSystem with n <= 12 and m, p, q <= 6 — (has_batched_kernel).
-/// Any other System (a user's own) runs here too, on the per-sample reference kernel with
-/// the samples in parallel: the same numbers, a smaller speed-up. The cart pole's and the
+/// CartPole, Quadrotor, or a LinearSystem with n <= 12 and m, p, q <= 6 — or a BatchedSystem
+/// (below) (has_batched_kernel). Any other System (a user's own) runs here too, on the
+/// per-sample reference kernel with the samples in parallel: the same numbers, a smaller
+/// speed-up. The cart pole's and the
 /// quadrotor's f, G, q, φ and projection are not written for the kernel: they are the physics
 /// templates of mppi_jump/physics/ (the templated form, mppi_jump/system.hpp), which
-/// reference/src/<system>.cpp instantiates on double and optimized/src/kernel.inl on SIMD
-/// lanes (ControlChannelModel: the Euler step around them, in the reference's Eigen order).
-/// Giving a system of your own the fast path today means: write it in the templated form, make
-/// its System call the template, and in optimized/ add it to BatchedModel, to the switch in
-/// kernel.inl's rollouts() and to the selection in src/mpc.cpp, and add it to the cross-check
-/// suite (tests/crosscheck), which proves the summation structure matches.
+/// reference/src/<system>.cpp instantiates on double and detail/kernel.inl on SIMD lanes
+/// (ControlChannelModel: the Euler step around them, in the reference's Eigen order).
+/// A system of your own gets the fast path the same way: write its physics in the templated
+/// form, derive the system from physics::TemplatedSystem<YourModel> (mppi_jump/
+/// templated_system.hpp: the System functions from the template on double) and from
+/// BatchedSystem below, and compile the template into kernels with the CMake function
+/// mppi_jump_add_batched_model() (cmake/mppi_jump-batched.cmake, part of the installed
+/// package): it compiles one translation unit per instruction set from the installed
+/// kernel (mppi_jump/optimized/detail/kernel.inl) and gives you
+/// `BatchedKernels <name>_batched_kernels()`. examples/double_integrator does all of it.
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,6 +82,29 @@ class Optimizer {
 
  private:
   std::unique_ptr<State> state_;
+};
+
+namespace detail {
+struct IsaKernels;  // detail/kernel_api.hpp
+}
+
+/// The batched kernels of a user's model, one per instruction set, as
+/// mppi_jump_add_batched_model() compiles them (its `<name>_batched_kernels()`).
+struct BatchedKernels {
+  const detail::IsaKernels* sse2 = nullptr;
+  const detail::IsaKernels* avx2 = nullptr;
+  const detail::IsaKernels* avx512 = nullptr;
+};
+
+/// A ControlChannelSystem that also derives from BatchedSystem runs on its own batched kernels
+/// (B = H = G is what the kernel's Euler step assumes).
+class BatchedSystem {
+ public:
+  virtual ~BatchedSystem() = default;
+  /// The model's kernels (`<name>_batched_kernels()`).
+  virtual BatchedKernels batched_kernels() const = 0;
+  /// The model's Parameters object, which the kernels read; it must live as long as the system.
+  virtual const void* batched_parameters() const = 0;
 };
 
 /// Whether `system` has a batched kernel (see above).

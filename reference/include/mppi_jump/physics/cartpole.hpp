@@ -38,7 +38,8 @@ struct CartPoleModel {
   /// as Eigen's dense product does.
   static constexpr bool control_pattern[n * m] = {true, true, true, true};
 
-  CartPoleParameters p;
+  using Parameters = CartPoleParameters;
+  Parameters p;
 
   /// What f, G and q share at one state: sin θ and cos θ (one argument reduction).
   struct Local {

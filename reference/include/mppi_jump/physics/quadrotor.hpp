@@ -37,7 +37,8 @@ struct QuadrotorModel {
       // u_T: v̇
       false, false, false, true, true, true, false, false, false, false, false, false, false};
 
-  QuadrotorModelParameters p;
+  using Parameters = QuadrotorModelParameters;
+  Parameters p;
 
   /// What f and G share at one state: R(q) e₃, the body z axis in the world frame.
   struct Local {

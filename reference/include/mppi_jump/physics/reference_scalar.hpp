@@ -1,7 +1,8 @@
 #pragma once
 /// The scalar primitives the physics templates (mppi_jump/physics/*.hpp) take, for T = double:
 /// what reference/ instantiates them with. A batched kernel supplies the same set on SIMD lanes
-/// (optimized/src/kernel.inl, struct Lanes), so one template gives both the same operations.
+/// (mppi_jump/optimized/detail/kernel.inl, struct Lanes), so one template gives both the same
+/// operations.
 ///   Real                   the scalar type
 ///   constant(c)            the double c as a Real
 ///   sincos(x, s, c)        SLEEF's deterministic sin and cos (elementary.hpp): the same bits

@@ -1,6 +1,7 @@
 #pragma once
 // The interface between optimized/'s Eigen-facing code (mpc.cpp) and the SIMD kernels
-// (kernel_<isa>.cpp, one per instruction set). Plain structs and raw pointers only: the kernel
+// (kernel_<isa>.cpp, one per instruction set, and a user's model compiled by
+// cmake/mppi_jump-batched.cmake). Installed for the latter; not a stable API. Plain structs and raw pointers only: the kernel
 // translation units are compiled for AVX2 or AVX-512 and must not instantiate any inline
 // function (Eigen, the standard library) that the linker could merge with a baseline copy.
 #include <cstdint>
@@ -12,7 +13,7 @@
 namespace mppi_jump::optimized::detail {
 
 /// The systems with a batched kernel.
-enum class BatchedModel : int { cartpole = 0, quadrotor = 1, linear = 2 };
+enum class BatchedModel : int { cartpole = 0, quadrotor = 1, linear = 2, user = 3 };
 
 /// One iteration's sampling problem, everything the rollouts need (Algorithm 1's "Given").
 /// Matrices are column-major, as Eigen stores them.
@@ -42,6 +43,7 @@ struct KernelProblem {
   // The model's parameters: the physics templates' own structs (mppi_jump/physics/).
   const CartPoleParameters* cartpole = nullptr;
   const physics::QuadrotorModelParameters* quadrotor = nullptr;
+  const void* user_parameters = nullptr;  // a user's model: its Parameters (BatchedSystem)
   // The linear system's matrices: A (n x n), G (n x m), B (n x p), H (n x q), Q, Q_final.
   const double *A = nullptr, *G = nullptr, *B = nullptr, *H = nullptr, *Q = nullptr,
                *Q_final = nullptr;
