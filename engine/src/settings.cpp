@@ -288,7 +288,10 @@ void apply_json(Config& c, const nlohmann::json& json, const std::string& where)
   if (!json.is_object())
     throw InvalidSetting(where.empty() ? "config" : where,
                          "must be a JSON object (got " + std::string(json.type_name()) + ")");
-  for (const auto& [name, v] : json.items()) {
+  for (const auto& item : json.items()) {
+    // Not a structured binding: clang 14 cannot capture one in the lambdas below.
+    const std::string& name = item.key();
+    const nlohmann::json& v = item.value();
     const std::string key = where.empty() ? name : where + "." + name;
     const SettingField* field = find_setting(name);
     if (!field) throw InvalidSetting(key, "is not a known setting (see mppi-jump --help)");

@@ -6,6 +6,7 @@
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 
@@ -13,8 +14,12 @@
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
+#include "mppi_jump/templated_system.hpp"
 #include "mppi_jump/validation.hpp"
 #include "mppi_jump_test/plain_algorithm1.hpp"
+
+#include "batched_user_model.hpp"
+#include "cart_pendulum_batched_kernels.hpp"
 
 using namespace mppi_jump;
 
@@ -217,6 +222,51 @@ Quadrotor unusual_quadrotor() {
   return Quadrotor(p);
 }
 
+// The instruction sets the kernels are built for (optimized/src/dispatch.cpp). The tests above
+// and below loop over the CPU's own; this suite has one test per built instruction set, so
+// one the CPU lacks is reported as skipped, by name, instead of being left out silently.
+const std::vector<std::string> kBuiltInstructionSets = {"avx512", "avx2", "sse2"};
+
+TEST(ReferenceVsOptimized, TheTestsKnowEveryInstructionSetOfThisCpu) {
+  for (const std::string& name : optimized::available_instruction_sets())
+    EXPECT_NE(std::find(kBuiltInstructionSets.begin(), kBuiltInstructionSets.end(), name),
+              kBuiltInstructionSets.end())
+        << name;
+}
+
+class ReferenceVsOptimizedOnInstructionSet : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReferenceVsOptimizedOnInstructionSet, ShippedSystems) {
+  const std::vector<std::string> here = optimized::available_instruction_sets();
+  if (std::find(here.begin(), here.end(), GetParam()) == here.end())
+    GTEST_SKIP() << "this CPU lacks " << GetParam() << ": no test in this file ran its kernels";
+  const std::string isa = optimized::instruction_set();
+  optimized::set_instruction_set(GetParam());
+  ASSERT_EQ(optimized::instruction_set(), GetParam());
+  const CartPole cartpole = unusual_cartpole();
+  const Quadrotor quadrotor = unusual_quadrotor();
+  const LinearSystem linear = general_linear_system();
+  for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
+           {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
+    SCOPED_TRACE(system->name());
+    SamplerSettings s = settings_for(*system, 37, 25, dt);
+    s.jump_rate = 10.0;
+    const reference::Sampler sampler = reference::make_sampler(*system, s);
+    const Vector x = system->default_initial_state();
+    const ControlSequence U = wavy_controls(*system, 25);
+    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(*system, sampler, x, U, 5),
+                              reference::sample_rollouts(*system, sampler, x, U, 5)));
+    EXPECT_TRUE(same_iteration(
+        optimized::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5),
+        reference::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5)));
+  }
+  optimized::set_instruction_set(isa);
+}
+
+INSTANTIATE_TEST_SUITE_P(InstructionSets, ReferenceVsOptimizedOnInstructionSet,
+                         ::testing::ValuesIn(kBuiltInstructionSets),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
 // Every setting that changes the kernel's path, on every shipped system.
 TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
   const CartPole cartpole = unusual_cartpole();
@@ -393,6 +443,45 @@ RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedSettingsOfEveryShippedSyste
     RC_ASSERT(same_rollouts(optimized::sample_rollouts(system, sampler, x, U, k), expected));
   }
   optimized::set_instruction_set(isa);
+}
+
+// A user's model in the templated form, on batched kernels that mppi_jump_add_batched_model()
+// compiled (batched_user_model.hpp): the reference runs the template on double, the kernels on
+// lanes, bit for bit the same.
+class CartPendulum final : public physics::TemplatedSystem<mppi_jump_test::CartPendulumModel>,
+                           public optimized::BatchedSystem {
+ public:
+  std::string name() const override { return "cart pendulum"; }
+  Vector default_initial_state() const override { return Vector{{0.4, -0.2, 0.5}}; }
+  TaskOutcome evaluate_task(const Matrix&, double) const override { return {true, ""}; }
+  optimized::BatchedKernels batched_kernels() const override { return cart_pendulum_batched_kernels(); }
+  const void* batched_parameters() const override { return &parameters(); }
+};
+
+TEST(ReferenceVsOptimized, AUsersTemplatedModelOnItsOwnBatchedKernels) {
+  const CartPendulum system;
+  ASSERT_TRUE(optimized::has_batched_kernel(system));
+  {
+    const reference::Sampler sampler = reference::make_sampler(system, settings_for(system, 7, 5, 0.02));
+    EXPECT_TRUE(optimized::Optimizer(system, sampler).batched());
+  }
+  Case base{"cart pendulum", &system, settings_for(system, 37, 30, 0.05), system.default_initial_state(),
+            wavy_controls(system, 30)};
+  base.settings.sigma_d = full_covariance(2, 0.8);
+  base.settings.sigma_j = full_covariance(2, 3.0);
+  base.settings.jump_rate = 3.0;
+  expect_same_everything(base);
+  Case sde = base;
+  sde.name += ", sde scaling, brownian importance noise";
+  sde.settings.jump_scaling = JumpScaling::sde;
+  sde.settings.importance_noise = ImportanceNoise::brownian;
+  expect_same_everything(sde);
+  // The wall is reached (the projection and the penalty's select both take effect).
+  const reference::Sampler sampler = reference::make_sampler(system, base.settings);
+  bool clamped = false;
+  for (const SampleRollout& r : reference::sample_rollouts(system, sampler, base.x, base.controls, 5))
+    clamped = clamped || r.states.row(2).maxCoeff() == system.parameters().wall;
+  EXPECT_TRUE(clamped);
 }
 
 TEST(ReferenceVsOptimized, SystemsWithoutABatchedKernelUseTheReferenceKernel) {

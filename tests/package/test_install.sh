@@ -30,6 +30,17 @@ cmake --build "$work/example" -j2 >"$work/build.log" 2>&1 || { cat "$work/build.
 cat "$work/run.log"
 [ "$(grep -c "bit for bit" "$work/run.log")" -eq 4 ] || fail "expected 4 episodes equal bit for bit"
 grep -q "DIFFERENT" "$work/run.log" && fail "reference and optimized differ"
+grep -q "batched kernel for this system: yes" "$work/run.log" || fail "the example's model did not get the batched kernel"
+# Its settings are read by the installed engine, as the program reads --config: a bad one is
+# refused with exit 2 and the engine's message naming the field.
+echo '{"samples": 128, "horizon": 0}' >"$work/bad-settings.json"
+set +e
+"$work/example/double_integrator" "$work/bad-settings.json" >"$work/bad.out" 2>"$work/bad.err"
+status=$?
+set -e
+[ "$status" -eq 2 ] || fail "example with horizon 0: exit $status, expected 2"
+grep -q "invalid horizon: must be >= 1" "$work/bad.err" || { cat "$work/bad.err"; fail "example's message does not name horizon"; }
+[ -s "$work/bad.out" ] && fail "example printed results for bad settings"
 
 # Version rule and a reference-only consumer: configure-only projects.
 consumer() {  # consumer NAME VERSION TARGET

@@ -1,7 +1,12 @@
 // The batched rollout kernel, written once and compiled once per instruction set: included by
-// kernel_<isa>.cpp inside namespace isa_<name>::{anonymous}, after the primitives
+// optimized/src/kernel_<isa>.cpp (and by a user's model, cmake/mppi_jump-batched.cmake) inside
+// an anonymous namespace within mppi_jump::optimized::detail, after the primitives of
+// lanes_<isa>.inl
 //   W (lanes), vd (W doubles), vu (W uint64), vm (W int64 mask), vsqrt, vmul32 (32x32->64 bit
-//   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions).
+//   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions),
+// and after kernel_api.hpp (at namespace scope), which brings the physics templates
+// (mppi_jump/physics/: the shipped systems' f, G, q, φ, written once for the reference and
+// for these lanes) and the stream purposes and size limits (mppi_jump/streams_and_limits.hpp).
 //
 // What it changes against reference/ and why: SIMD lanes are samples (W rollouts advance in
 // lock-step, structure of arrays), state and costs live in registers, nothing is allocated,
@@ -15,8 +20,11 @@
 constexpr unsigned long long kPhiloxM0 = 0xD2E7470EE14C6C93ull, kPhiloxM1 = 0xCA5A826395121157ull;
 constexpr unsigned long long kPhiloxW0 = 0x9E3779B97F4A7C15ull, kPhiloxW1 = 0xBB67AE8584CAA73Bull;
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;  // as 2.0 * std::numbers::pi
-constexpr int kMaxDim = 13;                                // largest n of any fast-path model
-constexpr int kMaxChannels = 6;                            // largest m, p, q
+constexpr int kMaxDim = batched_limits::max_state;          // mppi_jump/streams_and_limits.hpp
+constexpr int kMaxChannels = batched_limits::max_channels;  // largest m, p, q
+constexpr unsigned long long kSamplingDiffusion = static_cast<unsigned long long>(Purpose::sampling_diffusion);
+constexpr unsigned long long kSamplingJumpTime = static_cast<unsigned long long>(Purpose::sampling_jump_time);
+constexpr unsigned long long kSamplingJumpMark = static_cast<unsigned long long>(Purpose::sampling_jump_mark);
 
 inline vd splat(double x) { return vd{} + x; }
 inline vu splatu(unsigned long long x) { return vu{} + x; }
@@ -165,7 +173,7 @@ inline vd eigen_dot(const vd* a, const vd* b, int count) {
   return eigen_sum(t, count);
 }
 
-// --- Models: f, G, B, H, q, φ and the Euler step of each system, as reference/src/<system>.cpp
+// --- Models: the Euler step of each system around its f, G, B, H, q, φ ------------------------
 struct StepInputs {
   const double* u;  // m, the nominal control of this step (the same for every lane)
   const vd* eps;    // p, ε
@@ -175,131 +183,63 @@ struct StepInputs {
   double dt, sqrt_dt, jump_scale;
 };
 
-struct CartPoleModel {
-  static constexpr int n = 4, m = 1, p = 1, q = 1;
-  const double* k;  // CartPoleParameter
-  struct Cache {
-    vd s, c;  // sin θ, cos θ at the current state
-  };
-  void prepare(const vd* x, Cache& cache) const { vsincos(x[2], cache.s, cache.c); }
-  vd state_cost(const vd* x, const Cache& cache) const {
-    const vd up = 1.0 + cache.c;
-    return ((k[cp_weight_position] * x[0] * x[0] + k[cp_weight_velocity] * x[1] * x[1]) +
-            k[cp_weight_angle] * up * up) +
-           k[cp_weight_angular_velocity] * x[3] * x[3];
-  }
-  vd terminal_cost(const vd* x) const {
-    Cache cache;
-    prepare(x, cache);
-    return k[cp_terminal_weight] * state_cost(x, cache);
-  }
-  // x ← x + (f + G u) Δt + G ε √Δt [+ G ε_J s]  (B = H = G)
-  void step(vd* x, const StepInputs& in, const Cache& cache) const {
-    const double mc = k[cp_cart_mass], mp = k[cp_pole_mass], l = k[cp_pole_length], g = k[cp_gravity];
-    const vd s = cache.s, c = cache.c, w = x[3];
-    const vd d = mc + mp * s * s;
-    const vd f[4] = {x[1], mp * s * (l * w * w + g * c) / d, w,
-                     (-mp * l * w * w * c * s - (mc + mp) * g * s) / (l * d)};
-    const vd G[4] = {splat(0.0), 1.0 / d, splat(0.0), -c / (l * d)};
-    const vd u = splat(in.u[0]);
-    for (int i = 0; i < 4; ++i) {
-      const vd drift = f[i] + (G[i] * u + 0.0);
-      vd increment = (G[i] * in.eps[0] + 0.0) * in.sqrt_dt;
-      if (in.any_jump) increment = select(in.jump, increment + (G[i] * in.mark[0] + 0.0) * in.jump_scale, increment);
-      x[i] = (x[i] + drift * in.dt) + increment;
-    }
-  }
+// The scalar primitives of the physics templates (mppi_jump/physics/reference_scalar.hpp says
+// what each must do) on W lanes. Lanes lives in this translation unit's anonymous namespace,
+// so every physics instantiation on it has internal linkage: code built for AVX can never be
+// merged with the reference's instantiation on double.
+struct Lanes {
+  using Real = vd;
+  static vd constant(double c) { return splat(c); }
+  static void sincos(vd x, vd& s, vd& c) { vsincos(x, s, c); }
+  static vd sqrt(vd x) { return vsqrt(x); }
+  static vd select(vm condition, vd yes, vd no) { return condition ? yes : no; }
 };
 
-struct QuadrotorModel {
-  static constexpr int n = 13, m = 4, p = 4, q = 4;
-  enum { P = 0, V = 3, Qt = 6, Wr = 10 };
-  const double* k;  // QuadrotorParameter
-  struct Cache {};
-  void prepare(const vd*, Cache&) const {}
-  vd state_cost(const vd* x, const Cache&) const {
-    const vd d0 = x[P] - k[qr_target_x], d1 = x[P + 1] - k[qr_target_y], d2 = x[P + 2] - k[qr_target_z];
-    const vd position = (d0 * d0 + d1 * d1) + d2 * d2;
-    const vd velocity = (x[V] * x[V] + x[V + 1] * x[V + 1]) + x[V + 2] * x[V + 2];
-    const vd attitude = (x[Qt + 1] * x[Qt + 1] + x[Qt + 2] * x[Qt + 2]) + x[Qt + 3] * x[Qt + 3];
-    const vd rate = (x[Wr] * x[Wr] + x[Wr + 1] * x[Wr + 1]) + x[Wr + 2] * x[Wr + 2];
-    const vd cost = ((k[qr_weight_position] * position + k[qr_weight_velocity] * velocity) +
-                     k[qr_weight_attitude] * attitude) +
-                    k[qr_weight_rate] * rate;
-    return select(x[P + 2] < 0.0, cost + k[qr_floor_penalty], cost);
+// A system in the templated form whose noise enters through its control channels (B = H = G):
+// its f, G, q, φ and projection are the physics template's own code, instantiated on Lanes
+// (the reference instantiates the same template on double). What is the kernel's here is the
+// Euler step's structure, which imitates the reference's Eigen expressions:
+//   x ← x + (f + G u) Δt + G ε √Δt [+ G ε_J s], then normalize_state
+// with each G v summed as Eigen's dense product does (from 0, in column order), except that
+// the entries outside Physics::control_pattern (exact zeros) are left out: a term 0 · v adds
+// +0 to a sum that starts at +0, so leaving it out changes no bit (v is finite).
+template <class Physics>
+struct ControlChannelModel {
+  static constexpr int n = Physics::n, m = Physics::m, p = m, q = m;
+  static_assert(n <= kMaxDim && m <= kMaxChannels, "raise batched_limits");
+  Physics physics;
+  using Cache = typename Physics::Local;
+  void prepare(const vd* x, Cache& cache) const { physics.prepare(x, cache); }
+  vd state_cost(const vd* x, const Cache& cache) const { return physics.state_cost(x, cache); }
+  vd terminal_cost(const vd* x) const { return physics.terminal_cost(x); }
+
+  static void apply(const vd* G, const vd* v, vd* out) {
+#pragma GCC unroll 16
+    for (int i = 0; i < n; ++i) {
+      vd acc = splat(0.0);
+#pragma GCC unroll 16
+      for (int j = 0; j < m; ++j)
+        if (Physics::control_pattern[i + j * n]) acc = G[i + j * n] * v[j] + acc;
+      out[i] = acc;
+    }
   }
-  vd terminal_cost(const vd* x) const { return k[qr_terminal_weight] * state_cost(x, Cache{}); }
-  // G has one non-zero per row: rows V·(thrust) = R(q)e₃/m and rows ω·(rate i) = 1/τ; the
-  // zero entries of Eigen's dense sum contribute +0, hence the "+ 0.0".
-  void step(vd* x, const StepInputs& in, const Cache&) const {
-    const double mass = k[qr_mass], tau = k[qr_time_constant], g = k[qr_gravity];
-    const vd w = x[Qt], qx = x[Qt + 1], qy = x[Qt + 2], qz = x[Qt + 3];
-    const vd a = x[Wr], b = x[Wr + 1], c = x[Wr + 2];
-    const vd bz[3] = {2.0 * (qx * qz + w * qy), 2.0 * (qy * qz - w * qx), 1.0 - 2.0 * (qx * qx + qy * qy)};
-    vd f[13], G_u[13], G_eps[13], G_mark[13];
-    f[P] = x[V];
-    f[P + 1] = x[V + 1];
-    f[P + 2] = x[V + 2];
-    f[V] = g * (bz[0] - 0.0);
-    f[V + 1] = g * (bz[1] - 0.0);
-    f[V + 2] = g * (bz[2] - 1.0);
-    f[Qt] = 0.5 * (-qx * a - qy * b - qz * c);
-    f[Qt + 1] = 0.5 * (w * a + qy * c - qz * b);
-    f[Qt + 2] = 0.5 * (w * b + qz * a - qx * c);
-    f[Qt + 3] = 0.5 * (w * c + qx * b - qy * a);
-    f[Wr] = -a / tau;
-    f[Wr + 1] = -b / tau;
-    f[Wr + 2] = -c / tau;
-    const double rate_gain = 1.0 / tau;
-    const vd thrust_gain[3] = {bz[0] / mass, bz[1] / mass, bz[2] / mass};
-    auto apply_G = [&](const vd* v, vd* out) {  // G v, Eigen's dense order
-      for (int i = 0; i < 13; ++i) out[i] = splat(0.0);
-      for (int i = 0; i < 3; ++i) {
-        out[V + i] = thrust_gain[i] * v[3] + 0.0;
-        out[Wr + i] = rate_gain * v[i] + 0.0;
-      }
-    };
-    const vd u[4] = {splat(in.u[0]), splat(in.u[1]), splat(in.u[2]), splat(in.u[3])};
-    apply_G(u, G_u);
-    apply_G(in.eps, G_eps);
-    if (in.any_jump) apply_G(in.mark, G_mark);
-    for (int i = 0; i < 13; ++i) {
+
+  void step(vd* x, const StepInputs& in, const Cache& cache) const {
+    vd f[n], G[n * m], G_u[n], G_eps[n], G_mark[n], u[m];
+    physics.drift(x, cache, f);
+    physics.control_matrix(x, cache, G);  // writes the entries of control_pattern
+    for (int j = 0; j < m; ++j) u[j] = splat(in.u[j]);
+    apply(G, u, G_u);
+    apply(G, in.eps, G_eps);
+    if (in.any_jump) apply(G, in.mark, G_mark);
+#pragma GCC unroll 16
+    for (int i = 0; i < n; ++i) {
       const vd drift = f[i] + G_u[i];
       vd increment = G_eps[i] * in.sqrt_dt;
       if (in.any_jump) increment = select(in.jump, increment + G_mark[i] * in.jump_scale, increment);
       x[i] = (x[i] + drift * in.dt) + increment;
     }
-    // normalize_state: q ← q / |q| (Eigen's fixed-size-4 norm: (q0² + q2²) + (q1² + q3²))
-    const vd norm = vsqrt((x[Qt] * x[Qt] + x[Qt + 2] * x[Qt + 2]) + (x[Qt + 1] * x[Qt + 1] + x[Qt + 3] * x[Qt + 3]));
-    const vm positive = norm > 0.0;
-    for (int i = Qt; i < Qt + 4; ++i) x[i] = select(positive, x[i] / norm, x[i]);
-  }
-};
-
-// dx = (A x + G u) dt + B dw + H dP, q = ½ xᵀQx, φ = ½ xᵀQ_f x (reference/src/linear.cpp).
-struct LinearModel {
-  int n, m, p, q;
-  const double *A, *G, *B, *H, *Q, *Q_final;
-  struct Cache {};
-  void prepare(const vd*, Cache&) const {}
-  vd quadratic(const double* M, const vd* x) const {
-    vd Mx[kMaxDim];
-    for (int i = 0; i < n; ++i) Mx[i] = matvec_row(M, n, n, i, x);
-    return 0.5 * eigen_dot(x, Mx, n);
-  }
-  vd state_cost(const vd* x, const Cache&) const { return quadratic(Q, x); }
-  vd terminal_cost(const vd* x) const { return quadratic(Q_final, x); }
-  void step(vd* x, const StepInputs& in, const Cache&) const {
-    vd u[kMaxChannels], next[kMaxDim];
-    for (int j = 0; j < m; ++j) u[j] = splat(in.u[j]);
-    for (int i = 0; i < n; ++i) {
-      const vd drift = matvec_row(A, n, n, i, x) + matvec_row(G, n, m, i, u);
-      vd increment = matvec_row(B, n, p, i, in.eps) * in.sqrt_dt;
-      if (in.any_jump)
-        increment = select(in.jump, increment + matvec_row(H, n, q, i, in.mark) * in.jump_scale, increment);
-      next[i] = (x[i] + drift * in.dt) + increment;
-    }
-    for (int i = 0; i < n; ++i) x[i] = next[i];
+    physics.normalize_state(x);
   }
 };
 
@@ -345,18 +285,18 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
       // Noise of the step (reference::draw_step_noise): ε = L z, the zero-one jump, ε_J = L_J z.
       const unsigned long long step_counter = static_cast<unsigned long long>(step);
       vd z[kMaxChannels];
-      standard_normals(iteration, sample, step_counter, pr.seed, 1 /*sampling_diffusion*/, p, z);
+      standard_normals(iteration, sample, step_counter, pr.seed, kSamplingDiffusion, p, z);
       for (int i = 0; i < p; ++i) nz.eps[i] = matvec_row(pr.diffusion_cholesky, p, p, i, z);
       nz.jump = splat(0.0) != 0.0;  // no lane
       nz.any_jump = false;
       if (jumps) {
-        const vu timer_word = philox_samples(iteration, sample, step_counter, 0, pr.seed, 2 /*sampling_jump_time*/, 1).word[0];
+        const vu timer_word = philox_samples(iteration, sample, step_counter, 0, pr.seed, kSamplingJumpTime, 1).word[0];
         nz.jump = uniform_from_word(timer_word) < pr.jump_probability;
         nz.any_jump = any(nz.jump);
       }
       for (int i = 0; i < q; ++i) nz.mark[i] = splat(0.0);
       if (nz.any_jump) {
-        standard_normals(iteration, sample, step_counter, pr.seed, 3 /*sampling_jump_mark*/, q, z);
+        standard_normals(iteration, sample, step_counter, pr.seed, kSamplingJumpMark, q, z);
         for (int i = 0; i < q; ++i) nz.mark[i] = select(nz.jump, matvec_row(pr.mark_cholesky, q, q, i, z), splat(0.0));
       }
       // η: the noise of q̃ and δu (errata E13).
@@ -423,19 +363,13 @@ void rollouts_of(const Model& model, int n, int m, int p, int q, const KernelPro
   }
 }
 
-void rollouts(const KernelProblem& pr, const KernelOutput& out, int first, int count) {
-  switch (pr.model) {
-    case BatchedModel::cartpole:
-      rollouts_of(CartPoleModel{pr.parameters}, 4, 1, 1, 1, pr, out, first, count);
-      break;
-    case BatchedModel::quadrotor:
-      rollouts_of(QuadrotorModel{pr.parameters}, 13, 4, 4, 4, pr, out, first, count);
-      break;
-    case BatchedModel::linear:
-      rollouts_of(LinearModel{pr.n, pr.m, pr.p, pr.q, pr.A, pr.G, pr.B, pr.H, pr.Q, pr.Q_final},
-                  pr.n, pr.m, pr.p, pr.q, pr, out, first, count);
-      break;
-  }
+// The rollouts of a model in the templated form (mppi_jump/system.hpp) whose parameters are
+// KernelProblem::user_parameters: the `rollouts` entry of a user's IsaKernels.
+template <template <class> class Physics>
+void rollouts_of_physics(const KernelProblem& pr, const KernelOutput& out, int first, int count) {
+  using Model = ControlChannelModel<Physics<Lanes>>;
+  const auto& parameters = *static_cast<const typename Physics<Lanes>::Parameters*>(pr.user_parameters);
+  rollouts_of(Model{{parameters}}, Model::n, Model::m, Model::p, Model::q, pr, out, first, count);
 }
 
 typedef double vd_unaligned __attribute__((vector_size(sizeof(vd)), aligned(8)));
@@ -458,42 +392,3 @@ void weighted_sum(const double* weights, const double* P, int samples, int entri
   }
 }
 
-// --- Test entry points (IsaKernels) -----------------------------------------------------------
-void test_elementary(const double* x, int count, double* log_x, double* sin_x, double* cos_x) {
-  for (int i = 0; i < count; i += W) {
-    vd v = splat(1.0);
-    for (int l = 0; l < W && i + l < count; ++l) v[l] = x[i + l];
-    vd s, c;
-    vsincos(v, s, c);
-    const vd lg = vlog(v);
-    for (int l = 0; l < W && i + l < count; ++l) {
-      log_x[i + l] = lg[l];
-      sin_x[i + l] = s[l];
-      cos_x[i + l] = c[l];
-    }
-  }
-}
-
-double test_dot(const double* a, const double* b, int count) {
-  vd va[kMaxDim], vb[kMaxDim];
-  for (int k = 0; k < count; ++k) {
-    va[k] = splat(a[k]);
-    vb[k] = splat(b[k]);
-  }
-  return eigen_dot(va, vb, count)[W - 1];
-}
-
-double test_matvec_row(const double* A, int rows, int cols, int i, const double* v) {
-  vd vv[kMaxDim];
-  for (int k = 0; k < cols; ++k) vv[k] = splat(v[k]);
-  return matvec_row(A, rows, cols, i, vv)[W - 1];
-}
-
-void test_philox(unsigned long long c0, unsigned long long c1, unsigned long long c2, unsigned long long c3,
-                 unsigned long long k0, unsigned long long k1, int variant, unsigned long long* words) {
-  vu lanes;
-  for (int l = 0; l < W; ++l) lanes[l] = c1 + static_cast<unsigned long long>(l);
-  const Block b = philox_samples(c0, lanes, c2, c3, k0, k1, variant);
-  for (int w = 0; w < 4; ++w)
-    for (int l = 0; l < W; ++l) words[w * W + l] = b.word[w][l];
-}
