@@ -2,6 +2,20 @@
 # folder, schedule and shards, calibration, the report and merge (`mppi-jump reproduce`, and the
 # Python module's reproduce helpers). Built on the engine; installed with the package.
 add_library(mppi_jump_experiment
+  src/success_rules.cpp
+  src/json_fields.cpp
+  src/experiment_file.cpp
+  src/trial.cpp
+  src/records.cpp
+  src/shard.cpp
+  src/results_folder.cpp
+  src/calibration.cpp
+  src/progress.cpp
+  src/schedule.cpp
+  src/analysis.cpp
+  src/report.cpp
+  src/figures.cpp
+  src/merge.cpp
   src/reproduce.cpp
 )
 add_library(mppi_jump::experiment ALIAS mppi_jump_experiment)

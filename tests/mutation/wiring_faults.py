@@ -2,10 +2,10 @@
 """Planted faults in the closed loop's and the program's wiring (issue 9), and which tests fail.
 
 Each fault is a realistic one-line change to reference/src/mpc.cpp, app/config.cpp,
-app/main.cpp, app/output.cpp, app/statistics.cpp, app/reproduce.cpp or optimized/src/mpc.cpp,
+app/main.cpp, app/output.cpp, app/statistics.cpp, experiment/src/ or optimized/src/mpc.cpp,
 of the kind a refactor or the optimized rewrite could make. For each: apply it in a separate
 git worktree of HEAD, rebuild, run ctest (without the slowest tests: kill -9 resume, the
-package test, and reproduce.pipeline except for faults in reproduce.cpp), record the failing
+package test, and reproduce.pipeline except for faults in experiment/), record the failing
 tests, restore. A fault no test catches, or one caught only by the Python re-derivations
 (crosscheck.*, python.*, reproduce.pipeline), is a gap: docs/testing.md §5 lists the results.
 
@@ -70,8 +70,8 @@ M = [
  ("stat-wilson-z", "app/statistics.cpp", "z = 1.959963984540054", "z = 1.6448536269514722", "Wilson 90 %"),
  ("out-paired-only-old-all", "app/output.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
  ("out-paired-cost-old-from-new", "app/output.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
- ("rep-pair-self", "app/reproduce.cpp", "const bool b = done.at(job_key(false, r, \"old\", t))", "const bool b = done.at(job_key(false, r, \"old\", (t + 1) % e.trials))", "reproduce: pairs trial t with old's t+1"),
- ("rep-trial-0", "app/reproduce.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
+ ("rep-pair-self", "experiment/src/analysis.cpp", "const bool b = done.at(job_key(false, r, \"old\", t))", "const bool b = done.at(job_key(false, r, \"old\", (t + 1) % e.trials))", "reproduce: pairs trial t with old's t+1"),
+ ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
  # optimized/src/mpc.cpp
  ("opt-episode-alpha-1", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, 1.0, x, controls, k);", "optimized episode ignores alpha"),
  ("opt-episode-k-0", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, step_size, x, controls, 0);", "optimized episode: k = 0 always"),
@@ -115,7 +115,7 @@ def plant(worktree, build, fault):
         b = run(['cmake', '--build', build, '-j2'], worktree)
         if b.returncode:
             return {'id': mid, 'what': what, 'error': 'does not build', 'log': (b.stdout + b.stderr)[-1500:]}
-        exclude = SLOW if path == 'app/reproduce.cpp' else SLOW + '|reproduce.pipeline'
+        exclude = SLOW if path.startswith('experiment/') else SLOW + '|reproduce.pipeline'
         r = run(['ctest', '--test-dir', build, '-j2', '-E', exclude, '--timeout', '900'], worktree)
         failed = [l.split(' - ', 1)[1].split(' (')[0].split('  #')[0].strip() for l in r.stdout.splitlines()
                   if ' - ' in l and any(k in l for k in ('(Failed)', '(Timeout)', 'SEGFAULT', '(Subprocess', 'Exception'))]

@@ -8,7 +8,7 @@ Usage: check_report.py [--without-trajectories] OUT_DIR
 of the committed results: the per-trial trajectories are not committed), Fig. 6's total
 variance is not recomputed, and the output says so; everything else is.
 
-Independent of app/reproduce.cpp: the Wilson interval, the exact McNemar test, the quantiles,
+Independent of experiment/ (analysis.cpp, report.cpp): the Wilson interval, the exact McNemar test, the quantiles,
 the calibration rule (its choice), the new >= old and "perfect" verdicts, Fig. 6's total
 variance and Fig. 1's trial are written again here from their definitions (standard library
 only), and compared with summary.json and report.md. Not recomputed: the trend and spread

@@ -1,0 +1,81 @@
+#pragma once
+// What a report says, computed from a finished folder's records (and kept trajectories): the
+// calibration's choice, per row and controller the success counts with Wilson intervals,
+// McNemar against old, ESS, the spread of the kept trajectories, and the paper's findings
+// checked. report.hpp renders it; nothing here writes a file.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mppi_jump/experiment/calibration.hpp"
+#include "mppi_jump/experiment/experiment_file.hpp"
+
+namespace mppi_jump::experiment {
+
+/// The trials of one row and controller.
+struct Cell {
+  int successes = 0, trials = 0, task_successes = 0;
+  double mean_cost = 0, ess_p10 = 0, ess_median = 0, ess_p90 = 0, mean_jumps = 0;  // ESS in % of M
+  long long nonfinite = 0;
+  int aborted = 0;
+};
+
+/// A controller against old on the paired trials: b (only it succeeded), c (only old did) and
+/// the exact McNemar p-value.
+struct Pairing {
+  int only_first = 0, only_old = 0;
+  double p = 1;
+};
+
+/// Total variance (Fig. 6) and the mean and 95 % band (Figs. 2-5) over the kept trajectories of
+/// the trials that ran to the end with finite states; the others (aborted: a crash) are counted.
+struct Bands {
+  std::vector<std::string> names;
+  std::vector<double> time;
+  Matrix mean, sd;  // (states + roll) x time
+  double total_variance = 0;
+  int used = 0, excluded = 0;
+};
+
+/// A finding of the paper, and whether the records confirm it.
+struct Verdict {
+  std::string finding;
+  bool confirmed = false;
+  std::string evidence;
+};
+
+struct RowAnalysis {
+  // The row's settings (a covariance by its first entry).
+  double samples = 0, sigma_j = 0, nu = 0;
+  std::map<std::string, Cell> cells;      // by controller
+  std::map<std::string, Pairing> vs_old;  // every controller but old
+  std::map<std::string, Bands> bands;     // by controller, where the row keeps trajectories
+};
+
+/// Fig. 1's trial: one of the chosen row where old fails and new does not, if any.
+struct Figure1Choice {
+  int row = -1, trial = 0;  // row -1: no Fig. 1
+  std::string why, new_outcome, old_outcome;
+};
+
+struct Analysis {
+  std::vector<CandidateSummary> calibration;
+  int chosen = 0;
+  bool collapsed = false;  // no candidate reached min_ess_fraction
+  std::vector<RowAnalysis> rows;
+  bool any_trajectories = false;
+  std::vector<Verdict> findings;         // on the success counts
+  std::vector<Verdict> spread_findings;  // on the kept trajectories (Section VI.B, Figs. 2-3 and 6)
+  Figure1Choice figure1;
+};
+
+/// The analysis of a complete folder `dir` (records `done`, key -> record).
+Analysis analyze(const Experiment& e, const std::filesystem::path& dir, const std::map<std::string, nlohmann::json>& done);
+
+/// printf of one number ("%.3g"): the report's numbers, in the analysis's evidence and the files.
+std::string formatted(const char* format, double value);
+
+}  // namespace mppi_jump::experiment

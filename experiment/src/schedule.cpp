@@ -1,0 +1,98 @@
+#include "mppi_jump/experiment/schedule.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <string>
+
+#include "mppi_jump/engine/provenance.hpp"
+#include "mppi_jump/experiment/calibration.hpp"
+#include "mppi_jump/experiment/records.hpp"
+#include "mppi_jump/experiment/trial.hpp"
+
+namespace mppi_jump::experiment {
+
+using namespace mppi_jump::engine;
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Runs every job of `phase` that the folder does not hold and the shard owns.
+void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen, const Shard& shard,
+              Progress& progress) {
+  const auto system = make_system(e.system);
+  const auto [rows, trials, names] = phase_of(e, calibration);
+  const fs::path file = folder.dir / (calibration ? "calibration.jsonl" : "trials.jsonl");
+  fs::path timing = folder.dir / "timing.jsonl";
+  // Trial-major: every row gets trial t before any row gets trial t + 1, so an interrupted run
+  // holds a complete prefix of trials (a report with --trials t is possible at any time).
+  for (int t = 0; t < trials; ++t) {
+    for (int r = 0; r < rows; ++r) {
+      const ExperimentRow& row = calibration ? e.rows[e.calibration_row] : e.rows[r];
+      const json& candidate = calibration ? e.candidates[r] : e.candidates[chosen];
+      // Calibration runs whole in every shard (it is small, and every shard needs its choice).
+      if (!calibration && !owned(shard, r, t, rows)) continue;
+      for (const auto& name : names) {
+        const std::string key = job_key(calibration, r, name, t);
+        const bool wants_trajectory = !calibration && row.trajectories;
+        if (folder.done.count(key) && (!wants_trajectory || fs::exists(folder.dir / trajectory_name(r, name, t)))) {
+          continue;
+        }
+        const auto start = std::chrono::steady_clock::now();
+        Trial trial = run_trial(e, *system, candidate, row, controller_named(e, name), t,
+                                calibration ? e.calibration_seed : e.seed);
+        json record = {{"key", key}, {"phase", calibration ? "calibration" : "table"}, {"row", r}};
+        record.update(trial.record);
+        if (wants_trajectory) {
+          const double dt = trial_config(e, candidate, row, controller_named(e, name), e.seed).dt;
+          write_trajectory(folder.dir / trajectory_name(r, name, t), *system, trial.episode.states, dt,
+                           e.trajectory_stride);
+        }
+        if (!folder.done.count(key)) append_record(file, record);
+        folder.done[key] = record;
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        append_record(timing, {{"key", key}, {"seconds", seconds}, {"threads", omp_get_max_threads()},
+                               {"commit", build_commit()}});
+        progress.tick();
+      }
+    }
+    if (!progress.tty && progress.ran > 0)
+      progress.line("[" + e.name + "] " + (calibration ? "calibration" : "table") + ": trial " + std::to_string(t + 1) +
+                    "/" + std::to_string(trials) + " done in every " + (calibration ? "candidate" : "row") + " (" +
+                    std::to_string(progress.done) + "/" + std::to_string(progress.total) + " episodes this run)");
+  }
+}
+
+}  // namespace
+
+long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
+  long n = 0;
+  for (int k = 0; k < static_cast<int>(e.candidates.size()); ++k)
+    for (int t = 0; t < e.calibration_trials; ++t)
+      for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, k, name, t));
+  for (int r = 0; r < static_cast<int>(e.rows.size()); ++r)
+    for (int t = 0; t < e.trials; ++t)
+      if (owned(shard, r, t, static_cast<int>(e.rows.size())))
+        for (const auto& c : e.controllers) n += !f.done.count(job_key(false, r, c.name, t));
+  return n;
+}
+
+Folder run_experiment(const Experiment& e, const fs::path& dir, const Shard& shard, Progress& progress) {
+  Folder folder = load_folder(dir, true);
+  progress.restart(e.name, count_jobs(e, folder, shard));
+  if (progress.total == 0) progress.line("[" + e.name + "] all trials already in " + dir.string());
+  run_jobs(e, folder, true, 0, shard, progress);
+  bool collapsed = false;
+  const int chosen = choose_candidate(e, summarize_calibration(e, folder.done), &collapsed);
+  progress.line("[" + e.name + "] calibration chose candidate " + std::to_string(chosen) + " " +
+                e.candidates[chosen].dump() + (collapsed ? " (weights collapse in every candidate)" : ""));
+  run_jobs(e, folder, false, chosen, shard, progress);
+  // Appends follow the job order of this invocation; a folder grown from fewer trials holds
+  // them in another order. Rewritten in canonical order, the file is what one run would write.
+  rewrite_canonically(e, folder);
+  return folder;
+}
+
+}  // namespace mppi_jump::experiment
