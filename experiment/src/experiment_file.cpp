@@ -179,7 +179,9 @@ Experiment parse_experiment(const json& j) {
 }
 
 Experiment experiment_with_trials(json j, int trials) {
-  if (trials > 0) j["trials"] = trials;
+  // Only an object (or null, which becomes one) takes the count: j["trials"] on an array or a
+  // number would throw out of nlohmann, an internal error instead of parse_experiment's message.
+  if (trials > 0 && (j.is_object() || j.is_null())) j["trials"] = trials;
   return parse_experiment(j);
 }
 

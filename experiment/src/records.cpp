@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -24,17 +25,39 @@ double number_of(const json& r, const char* key) {
   return v.is_null() ? std::nan("") : v.get<double>();
 }
 
+namespace {
+
+// An integer field in lo..hi (read as an int where that is its type, summed over trials).
+bool integer_in(const json& v, long long lo, long long hi) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi);
+  return v.is_number_integer() && v.get<long long>() >= lo && v.get<long long>() <= hi;
+}
+
+constexpr long long kMaxRow = 2147483647;  // rows and candidates: ints
+constexpr long long kMaxTrial = 999999;    // experiment.trials <= 1000000 (so trial + 1 is an int)
+// A count of an episode (samples, jumps, non-finite samples): a sum over a million trials
+// (2^20) stays within a long long.
+constexpr long long kMaxCount = 1LL << 42;
+
+}  // namespace
+
 bool record_has_schema(const json& r) {
   if (!r.is_object()) return false;
   for (const char* k : {"key", "phase", "controller", "outcome", "task"})
     if (!r.contains(k) || !r[k].is_string()) return false;
-  for (const char* k : {"row", "trial", "samples", "true_jumps", "nonfinite_samples", "steps_executed"})
-    if (!r.contains(k) || !r[k].is_number_integer()) return false;
+  if (!r.contains("row") || !integer_in(r["row"], 0, kMaxRow)) return false;
+  if (!r.contains("trial") || !integer_in(r["trial"], 0, kMaxTrial)) return false;
+  for (const char* k : {"samples", "true_jumps", "nonfinite_samples", "steps_executed"})
+    if (!r.contains(k) || !integer_in(r[k], 0, kMaxCount)) return false;
   for (const char* k : {"success", "task_success", "aborted"})
     if (!r.contains(k) || !r[k].is_boolean()) return false;
   for (const char* k : {"running_cost", "ess_min", "ess_p10", "ess_median", "ess_p90"})
     if (!r.contains(k) || !(r[k].is_number() || r[k].is_null())) return false;
-  return r.contains("final_state") && r["final_state"].is_array();
+  if (!r.contains("final_state") || !r["final_state"].is_array()) return false;
+  const std::string& phase = r["phase"].get_ref<const std::string&>();
+  return (phase == "calibration" || phase == "table") &&
+         r["key"] == job_key(phase == "calibration", r["row"].get<int>(), r["controller"].get<std::string>(),
+                             r["trial"].get<int>());
 }
 
 bool timing_has_schema(const json& r) {

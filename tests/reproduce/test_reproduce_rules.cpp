@@ -1,5 +1,5 @@
 // The pieces of `mppi-jump reproduce` that decide numbers: the success rules of Section VI,
-// the per-trial seeds, and the checks of an experiment file.
+// the per-trial seeds, the checks of an experiment file and of the records read back.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,8 +7,10 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <unistd.h>
 
+#include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/reproduce.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
@@ -263,5 +265,122 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   EXPECT_EQ(row["new"]["mcnemar_vs_old"]["b"], 3);
   EXPECT_EQ(row["new"]["mcnemar_vs_old"]["c"], 1);
   EXPECT_DOUBLE_EQ(row["new"]["mcnemar_vs_old"]["p"].get<double>(), 0.625);
+  fs::remove_all(dir);
+}
+
+// Found while adding fuzz/fuzz_experiment.cpp: `--trials N` with an experiment file that is
+// JSON but not an object (5, [1]) threw nlohmann's type_error out of j["trials"], an internal
+// error (exit 1) instead of the named refusal it gets without --trials.
+TEST(Experiments, NotAnObjectIsRefusedWithOrWithoutTrials) {
+  for (const char* text : {"5", "[1]", "\"table1\""})
+    for (const int trials : {0, 3}) {
+      std::istringstream in(text);
+      try {
+        (void)parse_experiment_text(in, "e.json", trials);
+        ADD_FAILURE() << text << " parsed";
+      } catch (const InvalidSetting& x) {
+        EXPECT_STREQ(x.what(), "invalid experiment: must be a JSON object") << text << " --trials " << trials;
+      }
+    }
+}
+
+namespace {
+
+// A record of trials.jsonl as run_jobs writes it.
+nlohmann::json trial_record() {
+  return nlohmann::json::parse(R"({"aborted":false,"controller":"new","ess_median":4.5,"ess_min":1.0,"ess_p10":1.2,)"
+                               R"("ess_p90":9.0,"final_state":[0.1,0.2,3.1,0.0],"key":"t/1/new/2","nonfinite_samples":0,)"
+                               R"("outcome":"never balanced","phase":"table","row":1,"running_cost":5146.1,"samples":64,)"
+                               R"("steps_executed":150,"success":false,"task":"not upright","task_success":false,)"
+                               R"("trial":2,"true_jumps":0})");
+}
+
+std::string error_of_records(const std::string& text) {
+  try {
+    (void)parse_records(text, "trials.jsonl");
+  } catch (const InvalidSetting& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// Found while adding fuzz/fuzz_records.cpp (by reading what a resume and a merge do with the
+// records): a record whose row disagreed with its key was found by its key and indexed the
+// experiment's rows by its field (trials.csv: a read past the end of the rows, undefined
+// behaviour; the parent commit's program wrote trials.csv with a garbage label, or failed
+// writing it), and a trial index of 2^31 - 1 overflowed the trial count (trial + 1). Both are
+// now refused as corrupted, naming the file and line, before anything is written.
+TEST(Records, ARecordMustBeOfItsOwnKeyAndInRange) {
+  const nlohmann::json good = trial_record();
+  EXPECT_EQ(parse_records(good.dump() + "\n", "trials.jsonl").records.size(), 1u);
+  EXPECT_EQ(parse_records(good.dump() + "\n" + good.dump().substr(0, 20), "trials.jsonl").complete_bytes,
+            good.dump().size() + 1);  // an interrupted append is not a line
+  auto with = [&](const std::string& key, const nlohmann::json& v) {
+    nlohmann::json r = good;
+    r[key] = v;
+    return "\n" + r.dump() + "\n";  // line 2
+  };
+  const std::string refused = "invalid results: 'trials.jsonl' line 2 is corrupted or from another version";
+  for (const auto& [key, v] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"row", 99}, {"row", -1}, {"trial", 3}, {"trial", 2147483647}, {"trial", 1000000},
+           {"controller", "old"}, {"phase", "calibration"}, {"phase", "tables"}, {"key", "t/1/new/2/"},
+           {"samples", -64}, {"nonfinite_samples", 18446744073709551615ull}, {"true_jumps", 2.5}}) {
+    const std::string text = good.dump() + with(key, v);
+    EXPECT_EQ(error_of_records(text).rfind(refused, 0), 0u) << key << " " << v.dump() << ": " << error_of_records(text);
+  }
+  // A calibration record of the same key is its own (c/...).
+  nlohmann::json cal = good;
+  cal["phase"] = "calibration";
+  cal["key"] = "c/1/new/2";
+  EXPECT_EQ(error_of_records(cal.dump() + "\n"), "");
+}
+
+// The same end to end: a resumed folder whose record disagrees with its key is refused, and
+// nothing in the folder changes.
+TEST(Records, AResumeRefusesARecordOfAnotherRow) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("mppi_jump_records_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  nlohmann::json experiment = shipped_experiment("table2");
+  experiment["settings"] = {{"samples", 8}, {"horizon", 4}, {"steps", 6}};
+  experiment["rows"] = {{{"label", "only"}, {"settings", {{"nu", 0.2}}}}};
+  experiment["controllers"] = {{{"name", "new"}, {"settings", {{"controller", "new"}}}},
+                               {{"name", "old"}, {"settings", {{"controller", "old"}}}}};
+  experiment["trials"] = 2;
+  experiment["calibration"]["trials"] = 1;
+  experiment["calibration"]["row"] = 0;
+  experiment["calibration"]["candidates"] = {{{"lambda", 4.0}}};
+  std::ofstream(dir / "experiment.json") << experiment.dump();
+  ReproduceOptions o;
+  o.targets = {"table2"};
+  o.out = (dir / "out").string();
+  o.experiment_file = (dir / "experiment.json").string();
+  o.draw = false;
+  ASSERT_EQ(run_reproduce(o), 0);
+  const fs::path trials = dir / "out" / experiment["name"].get<std::string>() / "trials.jsonl";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(trials);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_EQ(lines.size(), 4u);
+  nlohmann::json r = nlohmann::json::parse(lines[1]);
+  r["row"] = 5;
+  lines[1] = r.dump();
+  {
+    std::ofstream out(trials);
+    for (const auto& line : lines) out << line << '\n';
+  }
+  const std::string before = read_text(trials);
+  try {
+    (void)run_reproduce(o);
+    ADD_FAILURE() << "a record of another row was accepted";
+  } catch (const InvalidSetting& x) {
+    EXPECT_NE(std::string(x.what()).find("trials.jsonl' line 2 is corrupted"), std::string::npos) << x.what();
+  }
+  EXPECT_EQ(read_text(trials), before);
   fs::remove_all(dir);
 }

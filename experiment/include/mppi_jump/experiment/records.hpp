@@ -16,8 +16,8 @@ std::string job_key(bool calibration, int row, const std::string& controller, in
 /// A number of a record that may be null (NaN written by nlohmann as null).
 double number_of(const nlohmann::json& record, const char* key);
 
-/// Whether a trial's record has the fields of this version, of their types (numbers may be
-/// null: NaN).
+/// Whether a trial's record has the fields of this version, of their types and in range, and is
+/// the record of its own key (the report indexes rows by the record's fields, finds it by key).
 bool record_has_schema(const nlohmann::json& record);
 /// The same for a line of timing.jsonl.
 bool timing_has_schema(const nlohmann::json& record);
