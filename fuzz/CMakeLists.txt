@@ -5,9 +5,15 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "MPPI_JUMP_FUZZ needs clang++ (libFuzzer); configure with CXX=clang++")
 endif()
-foreach(target config csv checkpoint results)
+# The engine's readers link the engine only; reproduce's (experiment files, a results folder's
+# records and manifest) the experiment library.
+foreach(target config csv checkpoint results experiment records)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
-  target_link_libraries(fuzz_${target} PRIVATE mppi_jump::engine)
+  if(target MATCHES "^(experiment|records)$")
+    target_link_libraries(fuzz_${target} PRIVATE mppi_jump::experiment)
+  else()
+    target_link_libraries(fuzz_${target} PRIVATE mppi_jump::engine)
+  endif()
   target_include_directories(fuzz_${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -122,9 +122,9 @@ fuzz() {
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DMPPI_JUMP_SANITIZE=address,undefined -DMPPI_JUMP_FUZZ=ON \
     -DBUILD_TESTING=OFF -DMPPI_JUMP_BENCHMARKS=OFF -DMPPI_JUMP_PYTHON=OFF >/dev/null
-  cmake --build build-fuzz -j2 --target fuzz_config fuzz_csv fuzz_checkpoint fuzz_results
+  cmake --build build-fuzz -j2 --target fuzz_config fuzz_csv fuzz_checkpoint fuzz_results fuzz_experiment fuzz_records
   mkdir -p build-fuzz/artifacts
-  for t in config csv checkpoint results; do
+  for t in config csv checkpoint results experiment records; do
     # New inputs go to a scratch corpus (the repository's seeds are read, never written).
     work=build-fuzz/corpus/$t
     mkdir -p "$work"
