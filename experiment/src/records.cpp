@@ -27,7 +27,7 @@ double number_of(const json& r, const char* key) {
 
 namespace {
 
-// An integer field in lo..hi (read as an int where that is its type, summed over trials).
+// An integer in lo..hi, of either of nlohmann's integer types (a negative one is never unsigned).
 bool integer_in(const json& v, long long lo, long long hi) {
   if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi);
   return v.is_number_integer() && v.get<long long>() >= lo && v.get<long long>() <= hi;
