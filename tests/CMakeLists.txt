@@ -13,3 +13,8 @@ foreach(suite ${_suites})
     add_subdirectory(${suite})
   endif()
 endforeach()
+
+# The planted wiring-fault campaign (tests/mutation/wiring_faults.py, docs/testing.md §5) runs by
+# hand; this checks that every fault can still be planted where the code now lives.
+add_test(NAME mutation.faults_apply COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mutation/wiring_faults.py --check)
+set_tests_properties(mutation.faults_apply PROPERTIES LABELS unit)

@@ -2,8 +2,7 @@
 
 #include <vector>
 
-#include "mppi_jump/engine/statistics.hpp"
-#include "mppi_jump/optimized/mpc.hpp"
+#include "mppi_jump/engine/operations.hpp"
 
 namespace mppi_jump::experiment {
 
@@ -15,15 +14,15 @@ Trial run_trial(const Experiment& e, const System& system, const json& candidate
   const Config c = trial_config(e, candidate, row, controller, seed);
   const MpcSettings settings = make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));
   Trial t;
-  t.episode = optimized::run_episode(system, settings);
+  // Every trial on the optimized implementation (the reference's numbers bit for bit, faster).
+  t.episode = find_implementation("optimized").run_episode(system, settings, {}, nullptr, {});
   const EpisodeResult& ep = t.episode;
   const TaskOutcome outcome = e.success_rule == "cartpole_balance"
                                   ? (ep.aborted ? TaskOutcome{false, "aborted: " + ep.abort_reason}
                                                 : cartpole_balance_outcome(ep.states, c.dt, e.balance))
                                   : quadrotor_crash_outcome(ep.states, ep.aborted);
-  int jumps = 0;
-  for (char j : ep.true_jumps) jumps += j;
-  const Vector last = ep.states.col(ep.states.cols() - 1);
+  const EpisodeSummary summary = summarize_episode(ep);
+  const bool averaged = !ep.effective_sample_sizes.empty();
   t.record = {{"controller", controller.name},
               {"trial", trial},
               {"success", outcome.success},
@@ -31,17 +30,17 @@ Trial run_trial(const Experiment& e, const System& system, const json& candidate
               {"task_success", ep.outcome.success},
               {"task", ep.outcome.reason},
               {"running_cost", ep.running_cost},
-              {"steps_executed", ep.controls.cols()},
-              {"true_jumps", jumps},
+              {"steps_executed", summary.steps_executed},
+              {"true_jumps", summary.true_jumps},
               {"nonfinite_samples", ep.nonfinite_samples},
               // An episode aborted before its first iteration averaged nothing: ESS 0.
-              {"ess_min", ep.effective_sample_sizes.empty() ? 0.0 : ep.min_effective_sample_size},
-              {"ess_p10", ep.effective_sample_sizes.empty() ? 0.0 : quantile(ep.effective_sample_sizes, 0.1)},
-              {"ess_median", ep.effective_sample_sizes.empty() ? 0.0 : median(ep.effective_sample_sizes)},
-              {"ess_p90", ep.effective_sample_sizes.empty() ? 0.0 : quantile(ep.effective_sample_sizes, 0.9)},
+              {"ess_min", averaged ? ep.min_effective_sample_size : 0.0},
+              {"ess_p10", averaged ? summary.p10_effective_sample_size : 0.0},
+              {"ess_median", averaged ? summary.median_effective_sample_size : 0.0},
+              {"ess_p90", averaged ? summary.p90_effective_sample_size : 0.0},
               {"samples", c.samples},
               {"aborted", ep.aborted},
-              {"final_state", std::vector<double>(last.data(), last.data() + last.size())}};
+              {"final_state", summary.final_state}};
   return t;
 }
 

@@ -12,6 +12,7 @@ tests, restore. A fault no test catches, or one caught only by the Python re-der
   python3 tests/mutation/wiring_faults.py                   # all faults, ~30 s each on 2 cores
   python3 tests/mutation/wiring_faults.py --only mpc-no-shift cfg-true-trial-0
   python3 tests/mutation/wiring_faults.py --table out.md    # the table from the results file
+  python3 tests/mutation/wiring_faults.py --check           # every fault's text occurs once (ctest)
 
 Not part of ctest (about half an hour). Results are appended to --results (JSON lines), so an
 interrupted campaign resumes where it stopped.
@@ -28,8 +29,8 @@ M = [
  ("mpc-alpha-at-t", "reference/src/mpc.cpp", "settings.step_size.at(static_cast<long long>(k))", "settings.step_size.at(static_cast<long long>(t))", "alpha indexed by t, not k"),
  ("mpc-jumps-always", "reference/src/mpc.cpp", "sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;", "sampler_settings.sample_jumps = true;", "old controller samples jumps"),
  ("mpc-jumps-never", "reference/src/mpc.cpp", "sampler_settings.sample_jumps = settings.controller == Controller::jump_aware;", "sampler_settings.sample_jumps = false;", "new controller never samples jumps"),
- ("mpc-true-trial-0", "reference/src/mpc.cpp", "draw_step_noise(world, settings.true_noise.trial, 0, t)", "draw_step_noise(world, 0, 0, t)", "true noise ignores the trial"),
- ("mpc-true-step-key", "reference/src/mpc.cpp", "draw_step_noise(world, settings.true_noise.trial, 0, t)", "draw_step_noise(world, settings.true_noise.trial, t, 0)", "true noise key fields swapped"),
+ ("mpc-true-trial-0", "reference/src/mpc.cpp", "draw_step_noise(world, settings.trial, 0, static_cast<std::uint64_t>(t))", "draw_step_noise(world, 0, 0, static_cast<std::uint64_t>(t))", "true noise ignores the trial"),
+ ("mpc-true-step-key", "reference/src/mpc.cpp", "draw_step_noise(world, settings.trial, 0, static_cast<std::uint64_t>(t))", "draw_step_noise(world, settings.trial, static_cast<std::uint64_t>(t), 0)", "true noise key fields swapped"),
  ("mpc-no-terminal", "reference/src/mpc.cpp", "  if (x.allFinite()) e.running_cost += system.terminal_cost(x);\n", "", "running cost without phi"),
  ("mpc-cost-half", "reference/src/mpc.cpp", "(system.state_cost(x) + 0.5 * u0.dot(R * u0)) * dt", "(system.state_cost(x) + u0.dot(R * u0)) * dt", "control cost without 1/2"),
  ("mpc-cost-no-dt", "reference/src/mpc.cpp", "(system.state_cost(x) + 0.5 * u0.dot(R * u0)) * dt", "(system.state_cost(x) + 0.5 * u0.dot(R * u0))", "running cost without dt"),
@@ -39,37 +40,37 @@ M = [
   "    if (checkpoint) checkpoint(EpisodeCheckpoint{t + 1, U, e});\n    U = shift_control_sequence(U, system.control_init());\n    if (progress) progress(t + 1, T, x);\n", "checkpoint saves the unshifted U"),
  ("mpc-ess-min-not-updated", "reference/src/mpc.cpp", "std::min(e.min_effective_sample_size, r.weights.diagnostics.effective_sample_size)", "e.min_effective_sample_size", "min ESS never updated"),
  ("mpc-nonfinite-not-counted", "reference/src/mpc.cpp", "e.nonfinite_samples += r.weights.diagnostics.nonfinite_costs;", "", "non-finite samples not counted"),
- ("mpc-jump-scaling-fixed", "reference/src/mpc.cpp", "euler_maruyama_jump_step(system, x, u0, noise, dt, settings.true_noise.jump_scaling)", "euler_maruyama_jump_step(system, x, u0, noise, dt, JumpScaling::algorithm1)", "true system ignores jump_scaling"),
+ ("mpc-jump-scaling-fixed", "reference/src/mpc.cpp", "euler_maruyama_jump_step(system, x, u, step.noise, dt, settings.jump_scaling)", "euler_maruyama_jump_step(system, x, u, step.noise, dt, JumpScaling::algorithm1)", "true system ignores jump_scaling"),
  ("mpc-R-lambda-1", "reference/src/mpc.cpp", "      sampler_settings.lambda);\n\n  int executed", "      1.0);\n\n  int executed", "running cost's R with lambda 1"),
- # app/config.cpp: make_mpc_settings
- ("cfg-true-sigma-c", "app/config.cpp", "s.true_noise.sigma_d = s.sampler.sigma_d;", "s.true_noise.sigma_d = c.exploration * s.sampler.sigma_d;", "true Sigma_D scaled by c"),
- ("cfg-true-sigmaj-from-d", "app/config.cpp", "s.true_noise.sigma_j = s.sampler.sigma_j;", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
- ("cfg-true-nu-controller", "app/config.cpp", "s.true_noise.jump_rate = c.nu;", "s.true_noise.jump_rate = s.controller == Controller::jump_aware ? c.nu : 0.0;", "old controller's world never jumps"),
- ("cfg-true-trial-0", "app/config.cpp", "s.true_noise.trial = trial;", "s.true_noise.trial = 0;", "all trials share the disturbances"),
- ("cfg-true-seed-trial", "app/config.cpp", "s.true_noise.seed = c.seed;", "s.true_noise.seed = s.sampler.seed;", "true seed = sampler seed"),
- ("cfg-sampler-seed-plus", "app/config.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed + trial;", "sampler seed = seed + trial"),
- ("cfg-splitmix-old", "app/config.cpp", "splitmix64(splitmix64(seed) + trial)", "splitmix64(seed + trial)", "old trial seed derivation"),
- ("cfg-sampler-seed-same", "app/config.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed;", "every trial samples the same noise"),
- ("cfg-alpha-swap", "app/config.cpp", "s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};", "s.step_size = {c.alpha, c.alpha_offset, c.alpha_decay};", "alpha decay and offset swapped"),
- ("cfg-iterations-1", "app/config.cpp", "s.iterations_per_step = c.iterations;", "s.iterations_per_step = 1;", "iterations ignored"),
- ("cfg-importance-noise-ignored", "app/config.cpp", "s.sampler.importance_noise = parse_importance_noise(c.importance_noise);", "(void)parse_importance_noise(c.importance_noise);", "importance_noise ignored"),
- ("cfg-true-scaling-fixed", "app/config.cpp", "s.true_noise.jump_scaling = scaling;", "s.true_noise.jump_scaling = JumpScaling::algorithm1;", "true jump_scaling fixed"),
- ("cfg-sampler-scaling-fixed", "app/config.cpp", "s.sampler.jump_scaling = scaling;", "s.sampler.jump_scaling = JumpScaling::algorithm1;", "sampler jump_scaling fixed"),
- ("cfg-controller-sampler-jumps", "app/config.cpp", "  s.sample_jumps = settings.controller == Controller::jump_aware;\n  return reference::make_sampler(system, s);", "  s.sample_jumps = true;\n  return reference::make_sampler(system, s);", "update's sampler always jumps"),
- ("cfg-start-state-default", "app/config.cpp", "return settings.initial_state.size() ? settings.initial_state : system.default_initial_state();", "return system.default_initial_state();", "initial_state ignored by update"),
- ("cfg-initial-state-ignored", "app/config.cpp", "  if (!c.initial_state.empty())\n    s.initial_state", "  if (false)\n    s.initial_state", "initial_state never set"),
- ("cfg-nu-sampler-0", "app/config.cpp", "s.sampler.jump_rate = c.nu;", "s.sampler.jump_rate = 0.5 * c.nu;", "sampler jump rate halved"),
- # app/main.cpp
- ("main-compare-trial-0", "app/main.cpp", "const MpcSettings settings = make_mpc_settings(c, *system, trial);", "const MpcSettings settings = make_mpc_settings(c, *system);", "compare: every trial is trial 0"),
- ("main-compare-wilson-old", "app/main.cpp", "ci_old = wilson_interval(success_old, trials);", "ci_old = wilson_interval(success_new, trials);", "compare: old's interval from new's count"),
- ("main-update-alpha-0", "app/main.cpp", "settings.step_size.at(static_cast<long long>(iteration)), x, U, iteration);", "settings.step_size.at(0), x, U, iteration);", "update: alpha at 0"),
- ("cfg-noise-stream-true-is-sampler", "app/config.cpp", "return {reference::true_noise_source(system, settings.true_noise, c.dt), 1, c.steps, true};", "return {controller_sampler(settings, system).noise, 1, c.steps, true};", "sample --stream true draws the controller's noise"),
- ("main-simulate-trial-key", "app/main.cpp", "const StepNoise n = reference::draw_step_noise(source, 0, 0, t);\n    x = reference::euler", "const StepNoise n = reference::draw_step_noise(source, 0, t, 0);\n    x = reference::euler", "simulate: key fields swapped"),
- # app/statistics.cpp and output.cpp
- ("stat-mcnemar-one-sided", "app/statistics.cpp", "std::min(1.0, 2.0 * boost::math::cdf(binomial, std::min(b, c)))", "boost::math::cdf(binomial, std::min(b, c))", "McNemar one-sided"),
- ("stat-wilson-z", "app/statistics.cpp", "z = 1.959963984540054", "z = 1.6448536269514722", "Wilson 90 %"),
- ("out-paired-only-old-all", "app/output.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
- ("out-paired-cost-old-from-new", "app/output.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
+ # engine/src/settings.cpp: make_mpc_settings
+ ("cfg-true-sigma-c", "engine/src/settings.cpp", "s.true_noise.sigma_d = s.sampler.sigma_d;", "s.true_noise.sigma_d = c.exploration * s.sampler.sigma_d;", "true Sigma_D scaled by c"),
+ ("cfg-true-sigmaj-from-d", "engine/src/settings.cpp", "s.true_noise.sigma_j = s.sampler.sigma_j;", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
+ ("cfg-true-nu-controller", "engine/src/settings.cpp", "s.true_noise.jump_rate = c.nu;", "s.true_noise.jump_rate = s.controller == Controller::jump_aware ? c.nu : 0.0;", "old controller's world never jumps"),
+ ("cfg-true-trial-0", "engine/src/settings.cpp", "s.true_noise.trial = trial;", "s.true_noise.trial = 0;", "all trials share the disturbances"),
+ ("cfg-true-seed-trial", "engine/src/settings.cpp", "s.true_noise.seed = c.seed;", "s.true_noise.seed = s.sampler.seed;", "true seed = sampler seed"),
+ ("cfg-sampler-seed-plus", "engine/src/settings.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed + trial;", "sampler seed = seed + trial"),
+ ("cfg-splitmix-old", "engine/src/settings.cpp", "splitmix64(splitmix64(seed) + trial)", "splitmix64(seed + trial)", "old trial seed derivation"),
+ ("cfg-sampler-seed-same", "engine/src/settings.cpp", "s.sampler.seed = trial_sampler_seed(c.seed, trial);", "s.sampler.seed = c.seed;", "every trial samples the same noise"),
+ ("cfg-alpha-swap", "engine/src/settings.cpp", "s.step_size = {c.alpha, c.alpha_decay, c.alpha_offset};", "s.step_size = {c.alpha, c.alpha_offset, c.alpha_decay};", "alpha decay and offset swapped"),
+ ("cfg-iterations-1", "engine/src/settings.cpp", "s.iterations_per_step = c.iterations;", "s.iterations_per_step = 1;", "iterations ignored"),
+ ("cfg-importance-noise-ignored", "engine/src/settings.cpp", "s.sampler.importance_noise = parse_importance_noise(c.importance_noise);", "(void)parse_importance_noise(c.importance_noise);", "importance_noise ignored"),
+ ("cfg-true-scaling-fixed", "engine/src/settings.cpp", "s.true_noise.jump_scaling = scaling;", "s.true_noise.jump_scaling = JumpScaling::algorithm1;", "true jump_scaling fixed"),
+ ("cfg-sampler-scaling-fixed", "engine/src/settings.cpp", "s.sampler.jump_scaling = scaling;", "s.sampler.jump_scaling = JumpScaling::algorithm1;", "sampler jump_scaling fixed"),
+ ("cfg-controller-sampler-jumps", "engine/src/settings.cpp", "  s.sample_jumps = settings.controller == Controller::jump_aware;\n  return reference::make_sampler(system, s);", "  s.sample_jumps = true;\n  return reference::make_sampler(system, s);", "update's sampler always jumps"),
+ ("cfg-start-state-default", "engine/src/settings.cpp", "return settings.initial_state.size() ? settings.initial_state : system.default_initial_state();", "return system.default_initial_state();", "initial_state ignored by update"),
+ ("cfg-initial-state-ignored", "engine/src/settings.cpp", "  if (!c.initial_state.empty())\n    s.initial_state", "  if (false)\n    s.initial_state", "initial_state never set"),
+ ("cfg-nu-sampler-0", "engine/src/settings.cpp", "s.sampler.jump_rate = c.nu;", "s.sampler.jump_rate = 0.5 * c.nu;", "sampler jump rate halved"),
+ # engine/src/operations.cpp (compare, update, simulate: the program's main.cpp until issue 18)
+ ("main-compare-trial-0", "engine/src/operations.cpp", "const MpcSettings settings = make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "const MpcSettings settings = make_mpc_settings(c, system);", "compare: every trial is trial 0"),
+ ("main-compare-wilson-old", "engine/src/operations.cpp", "out.wilson_old = wilson_interval(out.success_old, trials);", "out.wilson_old = wilson_interval(out.success_new, trials);", "compare: old's interval from new's count"),
+ ("main-update-alpha-0", "engine/src/operations.cpp", "settings.step_size.at(static_cast<long long>(iteration)),", "settings.step_size.at(0),", "update: alpha at 0"),
+ ("cfg-noise-stream-true-is-sampler", "engine/src/settings.cpp", "return {reference::true_noise_source(system, settings.true_noise, c.dt), 1, c.steps, true};", "return {controller_sampler(settings, system).noise, 1, c.steps, true};", "sample --stream true draws the controller's noise"),
+ ("main-simulate-trial-key", "engine/src/operations.cpp", "reference::true_system_step(system, source, world, x, controls.col(t), t, c.dt);", "reference::true_system_step(system, source, world, x, controls.col(t), 0, c.dt);", "simulate: every step draws step 0's noise"),
+ # engine/src/statistics.cpp and files.cpp
+ ("stat-mcnemar-one-sided", "engine/src/statistics.cpp", "std::min(1.0, 2.0 * boost::math::cdf(binomial, std::min(b, c)))", "boost::math::cdf(binomial, std::min(b, c))", "McNemar one-sided"),
+ ("stat-wilson-z", "engine/src/statistics.cpp", "z = 1.959963984540054", "z = 1.6448536269514722", "Wilson 90 %"),
+ ("out-paired-only-old-all", "engine/src/files.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
+ ("out-paired-cost-old-from-new", "engine/src/files.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
  ("rep-pair-self", "experiment/src/analysis.cpp", "const bool b = done.at(job_key(false, r, \"old\", t))", "const bool b = done.at(job_key(false, r, \"old\", (t + 1) % e.trials))", "reproduce: pairs trial t with old's t+1"),
  ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
  # optimized/src/mpc.cpp
@@ -146,7 +147,18 @@ def main():
     p.add_argument('--results', default='wiring-faults.jsonl')
     p.add_argument('--only', nargs='*', default=[])
     p.add_argument('--table', help='write the markdown table of the results file here and stop')
+    p.add_argument('--check', action='store_true',
+                   help='only check that every fault can be planted (its text occurs once in its file)')
     a = p.parse_args()
+    if a.check:  # code that moves must take its faults along (ctest mutation.faults_apply)
+        bad = []
+        for mid, path, old, _, _ in M:
+            f = os.path.join(repo, path)
+            n = open(f).read().count(old) if os.path.isfile(f) else -1
+            if n != 1:
+                bad.append(f'{mid}: {path} ' + ('does not exist' if n < 0 else f'holds its text {n} times'))
+        print('\n'.join(bad) if bad else f'all {len(M)} faults can be planted')
+        sys.exit(1 if bad else 0)
     known = {f[0] for f in M}
     for mid in a.only:
         if mid not in known: sys.exit(f'--only: no fault named {mid!r}')
