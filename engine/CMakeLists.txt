@@ -4,6 +4,7 @@
 # Installed with the package; app/, python/, fuzz/ and bench/ link it (docs/architecture.md).
 add_library(mppi_jump_engine
   src/settings.cpp
+  src/readers.cpp
   src/files.cpp
   src/statistics.cpp
   src/provenance.cpp
