@@ -2,9 +2,10 @@
 // A user's model in the templated form (mppi_jump/system.hpp), compiled into batched kernels
 // by mppi_jump_add_batched_model() (tests/crosscheck/CMakeLists.txt) exactly as an installed
 // package's user would. No includes: the function compiles it for AVX2 and AVX-512.
-// A pendulum on a cart: θ, θ̇ and the cart's position x, controls (torque, cart speed); two
-// channels enter θ̈ (so a row of G sums two columns), a wall clamps x (the projection) and
-// costs a penalty (a select), sin and cos come from S.
+// A pendulum on a cart: θ, θ̇ and the cart's position x, controls (torque, cart speed, a
+// second torque through sin θ); three channels enter θ̈ (so a row of G sums three columns,
+// where the order of the sum matters), a wall clamps x (the projection) and costs a penalty
+// (a select), sin and cos come from S.
 namespace mppi_jump_test {
 
 struct CartPendulumParameters {
@@ -17,8 +18,8 @@ template <class S>
 struct CartPendulumModel {
   using T = typename S::Real;
   using Parameters = CartPendulumParameters;
-  static constexpr int n = 3, m = 2;
-  static constexpr bool control_pattern[n * m] = {false, true, false, false, true, true};
+  static constexpr int n = 3, m = 3;
+  static constexpr bool control_pattern[n * m] = {false, true, false, false, true, true, false, true, false};
   Parameters p;
   struct Local {
     T s, c;
@@ -33,6 +34,7 @@ struct CartPendulumModel {
     G[1] = S::constant(1.0 / p.inertia);
     G[n + 1] = p.coupling * l.c / p.length;
     G[n + 2] = S::constant(1.0);
+    G[2 * n + 1] = 0.3 * l.s;
   }
   T state_cost(const T* x, const Local& l) const {
     const T down = 1.0 - l.c;

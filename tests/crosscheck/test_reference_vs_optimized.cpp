@@ -467,8 +467,8 @@ TEST(ReferenceVsOptimized, AUsersTemplatedModelOnItsOwnBatchedKernels) {
   }
   Case base{"cart pendulum", &system, settings_for(system, 37, 30, 0.05), system.default_initial_state(),
             wavy_controls(system, 30)};
-  base.settings.sigma_d = full_covariance(2, 0.8);
-  base.settings.sigma_j = full_covariance(2, 3.0);
+  base.settings.sigma_d = full_covariance(3, 0.8);
+  base.settings.sigma_j = full_covariance(3, 3.0);
   base.settings.jump_rate = 3.0;
   expect_same_everything(base);
   Case sde = base;
