@@ -12,6 +12,7 @@ add_library(mppi_jump_engine
   src/benchmark.cpp
   src/operations.cpp
   src/records.cpp
+  src/controller.cpp
 )
 add_library(mppi_jump::engine ALIAS mppi_jump_engine)
 set_target_properties(mppi_jump_engine PROPERTIES EXPORT_NAME engine)

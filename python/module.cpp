@@ -15,6 +15,7 @@
 #include <tuple>
 #include <vector>
 
+#include "mppi_jump/engine/controller.hpp"
 #include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/cartpole.hpp"
@@ -333,6 +334,70 @@ py::dict sample(const std::string& settings, const System* user_system, std::uin
   return out;
 }
 
+// mppi_jump.Controller: engine::Controller for a loop of the user's own, with the system kept
+// alive (a Python System is held by its shared_ptr; a shipped one is made here).
+class PyController {
+ public:
+  PyController(const std::string& settings, std::shared_ptr<System> user_system, std::uint64_t trial,
+               const std::string& implementation)
+      : user_(std::move(user_system)) {
+    const engine::Implementation& chosen = engine::find_implementation(implementation);
+    Resolved r = resolve(settings, user_.get());
+    config_ = r.config;
+    owned_ = std::move(r.owned);
+    system_ = r.system;
+    const MpcSettings s = engine::make_mpc_settings(config_, *system_, trial);
+    controller_ = std::make_unique<engine::Controller>(*system_, s, chosen);
+  }
+  // c_style: a row of a (T+1, n) array from run() is strided; this makes it one contiguous copy.
+  Vector command(const py::array_t<double, py::array::c_style | py::array::forcecast>& x) {
+    if (x.ndim() != 1 || x.shape(0) != static_cast<py::ssize_t>(system_->state_dim()))
+      throw InvalidSetting("x", "must be a 1-d array of the " + std::to_string(system_->state_dim()) +
+                                    " state components (got shape " + shape_text(x) + ")");
+    const Vector state = Eigen::Map<const Vector>(x.data(), system_->state_dim());
+    py::gil_scoped_release release;
+    return controller_->command(state);
+  }
+  Matrix controls() const { return controller_->controls().transpose(); }  // (N, m)
+  void set_controls(const py::array_t<double, py::array::forcecast>& controls) {
+    const Eigen::Index N = controller_->controls().cols(), m = system_->control_dim();
+    if (controls.ndim() != 2 || controls.shape(0) != N || controls.shape(1) != m)
+      throw InvalidSetting("controls", "must be a horizon x m array (" + std::to_string(N) + "x" + std::to_string(m) +
+                                           "; got shape " + shape_text(controls) + ")");
+    Matrix U(m, N);
+    auto v = controls.unchecked<2>();
+    for (Eigen::Index i = 0; i < N; ++i)
+      for (Eigen::Index j = 0; j < m; ++j) U(j, i) = v(i, j);
+    controller_->set_controls(U);
+  }
+  void reset() { controller_->reset(); }
+  std::int64_t steps() const { return controller_->steps(); }
+  py::dict diagnostics() const {
+    const WeightDiagnostics& d = controller_->last_diagnostics();
+    py::dict out;
+    out["samples"] = d.samples;
+    out["nonfinite_costs"] = d.nonfinite_costs;
+    out["infinite_costs"] = d.infinite_costs;
+    out["min_cost"] = d.min_cost;
+    out["effective_sample_size"] = d.effective_sample_size;
+    out["nonfinite_samples_total"] = controller_->nonfinite_samples();
+    return out;
+  }
+  py::dict settings() const { return settings_dict(config_); }
+
+ private:
+  static std::string shape_text(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+  }
+  std::shared_ptr<System> user_;
+  std::unique_ptr<System> owned_;
+  const System* system_ = nullptr;
+  engine::Config config_;
+  std::unique_ptr<engine::Controller> controller_;
+};
+
 }  // namespace
 }  // namespace mppi_jump::python
 
@@ -391,6 +456,16 @@ optionally control_lower/upper/init and noise_channels_constant. Slow: every cal
   m.def("run", &python::run, py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"));
   m.def("compare", &python::compare, py::arg("settings"), py::arg("system"), py::arg("trials"),
         py::arg("implementation"));
+  py::class_<python::PyController>(m, "Controller")
+      .def(py::init<const std::string&, std::shared_ptr<System>, std::uint64_t, const std::string&>(),
+           py::arg("settings"), py::arg("system"), py::arg("trial"), py::arg("implementation"))
+      .def("command", &python::PyController::command, py::arg("x"))
+      .def("controls", &python::PyController::controls)
+      .def("set_controls", &python::PyController::set_controls, py::arg("controls"))
+      .def("reset", &python::PyController::reset)
+      .def("steps", &python::PyController::steps)
+      .def("diagnostics", &python::PyController::diagnostics)
+      .def("settings", &python::PyController::settings);
   m.def("setting_keys", [] {
     py::list keys;
     for (const engine::SettingField& f : engine::setting_fields()) keys.append(f.key);

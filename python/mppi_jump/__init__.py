@@ -42,7 +42,7 @@ from . import _core
 __version__ = _core.provenance()["version"]
 
 __all__ = [
-    "CartPole", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
+    "CartPole", "Controller", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
     "compare", "default_settings", "implementations", "provenance", "run", "sample", "setting_keys", "update",
     "mcnemar_p_value", "wilson_interval",
 ]
@@ -76,6 +76,57 @@ def _settings_text(settings):
         return _json.dumps(settings, default=plain, allow_nan=False)
     except (TypeError, ValueError) as error:
         raise InvalidSetting(f"invalid config: {error}") from None
+
+
+class Controller:
+    """MPPI in a loop of your own: ``u = ctrl.command(x)`` every control step.
+
+    Algorithm 1's step from the observed state x: the iterations of the nominal sequence,
+    u_0 returned (numpy array (m,)), the sequence shifted for the next call (warm start), the
+    iteration counter that keys the sampling streams kept. Fed the true states of an episode it
+    gives ``run``'s controls bit for bit. settings: the ``--config`` keys (``default_settings``);
+    trial: whose sampler streams (as ``run(trial=)``); system: a shipped one by its settings'
+    "system", or your own ``System``. Bad input raises ``InvalidSetting`` and leaves the
+    controller usable.
+    """
+
+    def __init__(self, settings=None, *, system=None, trial=0, implementation="optimized"):
+        self._core = _core.Controller(_settings_text(settings), system, int(trial), implementation)
+
+    def command(self, x):
+        """u_0 for the observed state x (n numbers), and the warm start for the next call."""
+        return self._core.command(_np.asarray(x, dtype=float))
+
+    def reset(self):
+        """Back to the start: u_init repeated, iteration 0."""
+        self._core.reset()
+
+    def set_controls(self, controls):
+        """Your own warm start: the nominal sequence, shape (horizon, m)."""
+        controls = _np.asarray(controls, dtype=float)
+        if controls.ndim == 1:
+            controls = controls.reshape(-1, 1)
+        self._core.set_controls(controls)
+
+    @property
+    def controls(self):
+        """The nominal sequence the next command starts from, shape (horizon, m)."""
+        return self._core.controls()
+
+    @property
+    def steps(self):
+        """Control steps taken since the start (or the last reset)."""
+        return self._core.steps()
+
+    @property
+    def diagnostics(self):
+        """The last iteration's weights: effective_sample_size, min_cost, nonfinite_costs, ..."""
+        return self._core.diagnostics()
+
+    @property
+    def settings(self):
+        """The settings as resolved (every key)."""
+        return self._core.settings()
 
 
 def setting_keys():

@@ -321,3 +321,52 @@ def test_weight_collapse_script_replays_the_recorded_trial(tmp_path):
     bad = subprocess.run([sys.executable, script, BIN, "--experiment", experiment, "--controller", "new",
                           "--candidate", str(1 - chosen), "--results", str(out / "table2")], capture_output=True, text=True)
     assert bad.returncode != 0 and "is not the trial recorded" in bad.stderr
+
+
+# --- mppi_jump.Controller (issue 20): a loop of the user's own -------------------------------
+
+@pytest.mark.parametrize("implementation", ["reference", "optimized"])
+@pytest.mark.parametrize("controller,law", [("new", "is"), ("old", "is"), ("new", "sg"), ("old", "sg")])
+def test_controller_fed_the_true_states_commands_runs_controls(implementation, controller, law):
+    settings = CARTPOLE | {"controller": controller, "law": law}
+    episode = mj.run(settings, trial=3, implementation=implementation)
+    ctrl = mj.Controller(settings, trial=3, implementation=implementation)
+    for t in range(len(episode["controls"])):
+        u = ctrl.command(episode["states"][t])
+        assert u.shape == (1,)
+        assert np.array_equal(u, episode["controls"][t]), (controller, law, t)
+    assert ctrl.steps == len(episode["controls"])
+    assert ctrl.diagnostics["effective_sample_size"] == episode["effective_sample_sizes"][-1]
+
+
+def test_controller_refuses_bad_input_with_the_engines_message_and_stays_usable():
+    ctrl = mj.Controller(CARTPOLE)
+    fresh = mj.Controller(CARTPOLE)
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid x: must be a 1-d array of the 4"):
+        ctrl.command(np.zeros((2, 2)))
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid x: must have 4 components|^invalid x: must be a 1-d"):
+        ctrl.command([0.0, 0.0, 0.0])
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid x: "):
+        ctrl.command([0.0, 0.0, float("nan"), 0.0])
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid controls: must be a horizon x m array"):
+        ctrl.set_controls(np.zeros((3, 1)))
+    assert ctrl.steps == 0
+    assert np.array_equal(ctrl.command(np.zeros(4)), fresh.command(np.zeros(4)))
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid samples: "):
+        mj.Controller(CARTPOLE | {"samples": -5})
+    with pytest.raises(mj.InvalidSetting, match=r"^invalid implementation: "):
+        mj.Controller(CARTPOLE, implementation="fast")
+
+
+def test_controller_reset_and_warm_start():
+    ctrl = mj.Controller(CARTPOLE)
+    x = np.zeros(4)
+    first = ctrl.command(x)
+    warm = ctrl.controls
+    assert warm.shape == (CARTPOLE["horizon"], 1)
+    ctrl.reset()
+    assert np.array_equal(ctrl.command(x), first)
+    other = mj.Controller(CARTPOLE)
+    other.command(x)
+    other.set_controls(warm)
+    assert np.array_equal(other.command(x), ctrl.command(x))

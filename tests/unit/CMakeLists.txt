@@ -49,3 +49,9 @@ add_executable(engine_tests test_engine.cpp)
 target_link_libraries(engine_tests PRIVATE mppi_jump::engine GTest::gtest_main)
 target_compile_definitions(engine_tests PRIVATE MPPI_JUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(engine_tests PROPERTIES LABELS unit)
+
+# engine::Controller (issue 20): command(x) in a user's own loop, against run_episode bit for bit.
+add_executable(controller_tests test_controller.cpp)
+target_link_libraries(controller_tests PRIVATE mppi_jump::engine GTest::gtest_main)
+target_include_directories(controller_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)
+gtest_discover_tests(controller_tests PROPERTIES LABELS unit)
