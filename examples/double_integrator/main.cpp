@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <string>
 
+#include <mppi_jump/engine/controller.hpp>
 #include <mppi_jump/engine/files.hpp>
 #include <mppi_jump/engine/settings.hpp>
 #include <mppi_jump/mpc.hpp>
@@ -95,6 +96,26 @@ int run(const std::string& path) {
       std::printf("    %s\n", reference.outcome.reason.c_str());
     }
   }
+  // Your own loop: engine::Controller commands one step at a time from the state you observe
+  // (here the world is stepped by the library's true_system_step with the episode's noise, so
+  // the loop must give run_episode's controls bit for bit; a robot would be read instead).
+  config.controller = "new";
+  config.law = "is";
+  const mppi_jump::MpcSettings settings = engine::make_mpc_settings(config, system);
+  const mppi_jump::EpisodeResult episode = mppi_jump::optimized::run_episode(system, settings);
+  engine::Controller controller(system, settings, engine::find_implementation("optimized"));
+  const mppi_jump::NoiseSource world =
+      mppi_jump::reference::true_noise_source(system, settings.true_noise, settings.sampler.dt);
+  Vector x = system.default_initial_state();
+  bool loop_identical = true;
+  for (int t = 0; t < settings.steps && !episode.aborted; ++t) {
+    const Vector u = controller.command(x);
+    loop_identical = loop_identical && u == episode.controls.col(t);
+    x = mppi_jump::reference::true_system_step(system, world, settings.true_noise, x, u, t, settings.sampler.dt).next;
+  }
+  all_identical = all_identical && loop_identical;
+  std::printf("own loop with engine::Controller (new, is): %d steps, final position %.3f, controls %s run_episode's\n",
+              settings.steps, x[0], loop_identical ? "equal to" : "DIFFERENT from");
   std::printf("optimized: %s kernels, %d thread(s), batched kernel for this system: %s\n",
               mppi_jump::optimized::instruction_set().c_str(), mppi_jump::optimized::threads(),
               mppi_jump::optimized::has_batched_kernel(system) ? "yes" : "no (per-sample kernel in parallel)");
