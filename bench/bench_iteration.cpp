@@ -15,7 +15,7 @@ using namespace mppi_jump;
 
 namespace {
 
-// The program's default sampler settings for each system (app/config.cpp).
+// The program's default sampler settings for each system (engine/src/settings.cpp).
 SamplerSettings program_defaults(const std::string& system) {
   return engine::make_mpc_settings(engine::default_config(system), *engine::make_system(system)).sampler;
 }

@@ -24,7 +24,7 @@ struct Problem {
   int samples, horizon;
 };
 
-// The program's default sampler settings of a system (app/config.cpp), at M x N.
+// The program's default sampler settings of a system (engine/src/settings.cpp), at M x N.
 SamplerSettings sampler_settings(const std::string& system, int samples, int horizon) {
   Config c = default_config(system);
   c.samples = samples;

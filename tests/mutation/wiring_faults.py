@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Planted faults in the closed loop's and the program's wiring (issue 9), and which tests fail.
 
-Each fault is a realistic one-line change to reference/src/mpc.cpp, app/config.cpp,
-app/main.cpp, app/output.cpp, app/statistics.cpp, experiment/src/ or optimized/src/mpc.cpp,
-of the kind a refactor or the optimized rewrite could make. For each: apply it in a separate
+Each fault is a realistic one-line change to reference/src/mpc.cpp, engine/src/settings.cpp,
+engine/src/operations.cpp, engine/src/files.cpp, engine/src/statistics.cpp, experiment/src/ or
+optimized/src/mpc.cpp (the engine's files were app/'s config.cpp, main.cpp, output.cpp and
+statistics.cpp until issue 18 moved them), of the kind a refactor or the optimized rewrite could make. For each: apply it in a separate
 git worktree of HEAD, rebuild, run ctest (without the slowest tests: kill -9 resume, the
 package test, and reproduce.pipeline except for faults in experiment/), record the failing
 tests, restore. A fault no test catches, or one caught only by the Python re-derivations

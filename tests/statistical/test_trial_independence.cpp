@@ -1,7 +1,7 @@
 // Every trial of `compare` and `reproduce` faces its own disturbances (issue 9): the true
 // system's noise and the sampler's noise of different trials, and of adjacent base seeds, are
 // not shared (deterministic) and uncorrelated (statistical, budget below). The settings come
-// from the program's own layer (app/config.cpp, make_mpc_settings), as a user's trials do.
+// from the program's own layer (engine/src/settings.cpp, make_mpc_settings), as a user's trials do.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -30,13 +30,13 @@ target_compile_definitions(bad_input_battery_tests PRIVATE MPPI_JUMP_BINARY="$<T
 add_dependencies(bad_input_battery_tests mppi-jump)
 gtest_discover_tests(bad_input_battery_tests PROPERTIES LABELS unit TIMEOUT 60)
 
-# The statistics `compare` prints (app/statistics.cpp), against known values and exact sums.
+# The statistics `compare` prints (engine/src/statistics.cpp), against known values and exact sums.
 add_executable(compare_statistics_tests test_compare_statistics.cpp)
 target_link_libraries(compare_statistics_tests PRIVATE mppi_jump::engine rapidcheck rapidcheck_gtest GTest::gtest_main)
 gtest_discover_tests(compare_statistics_tests PROPERTIES LABELS unit
                      ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=300 verbose_progress=0")
 
-# The settings layer (app/config.cpp): a config with every key away from its default, through
+# The settings layer (engine/src/settings.cpp): a config with every key away from its default, through
 # config_from_json and make_mpc_settings, against values written in the test (issue 9).
 add_executable(settings_layer_tests test_settings_layer.cpp)
 target_link_libraries(settings_layer_tests PRIVATE mppi_jump::engine GTest::gtest_main)

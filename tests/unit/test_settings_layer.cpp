@@ -1,4 +1,4 @@
-// The program's settings layer (app/config.cpp) observed from outside: a `--config` JSON object
+// The program's settings layer (engine/src/settings.cpp) observed from outside: a `--config` JSON object
 // with every field away from its default, read by config_from_json and turned into the
 // library's settings by make_mpc_settings, with every expected value written here from the
 // README's meaning of each key (not from the code under test). Issue 9: a fault in how the true
