@@ -12,6 +12,7 @@
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
+#include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/engine/provenance.hpp"
 #include "mppi_jump/engine/settings.hpp"
 
@@ -72,21 +73,15 @@ nlohmann::json run_benchmarks(const BenchOptions& options) {
     const reference::Sampler sampler = reference::make_sampler(*system, sampler_settings(p.system, p.samples, p.horizon));
     const Vector x = system->default_initial_state();
     const ControlSequence U = system->control_init().replicate(1, p.horizon);
-    double seconds = 0;
-    if (implementation == "reference") {
-      seconds = seconds_per_iteration(
-          [&](std::uint64_t k) {
-            (void)reference::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k);
-          },
-          options.repetitions, min_seconds);
-    } else {
-      omp_set_num_threads(threads);
-      optimized::Optimizer optimizer(*system, sampler);
-      seconds = seconds_per_iteration(
-          [&](std::uint64_t k) { (void)optimizer.iterate(UpdateLaw::importance_sampling, 1.0, x, U, k); },
-          options.repetitions, min_seconds);
-      omp_set_num_threads(all_threads);
-    }
+    // The registry's iteration with its workspace kept (optimized/'s Optimizer, built once), as
+    // a loop of one's own holds it; each call copies only the result (m x N controls, M weights).
+    omp_set_num_threads(threads);
+    const reference::IterationFunction iterate =
+        find_implementation(implementation).iteration_with_workspace(*system, sampler);
+    const double seconds = seconds_per_iteration(
+        [&](std::uint64_t k) { (void)iterate(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, k); },
+        options.repetitions, min_seconds);
+    omp_set_num_threads(all_threads);
     const double sample_steps = static_cast<double>(p.samples) * p.horizon;
     nlohmann::json row = {{"system", p.system},
                           {"samples", p.samples},

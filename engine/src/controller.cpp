@@ -2,27 +2,11 @@
 
 #include <string>
 
-#include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/rollout.hpp"
 #include "mppi_jump/validation.hpp"
 
 namespace mppi_jump::engine {
 
-namespace {
-// The iteration of `implementation`, with optimized/'s workspace kept across calls (as its
-// run_episode keeps it): the same numbers, no allocation per call.
-reference::IterationFunction iteration_of(const Implementation& implementation, const System& system,
-                                          const reference::Sampler& sampler) {
-  if (std::string(implementation.name) == "optimized") {
-    auto optimizer = std::make_shared<optimized::Optimizer>(system, sampler);
-    return [optimizer](const System&, const reference::Sampler&, UpdateLaw law, double step_size, const Vector& x,
-                       const ControlSequence& controls, std::uint64_t k) {
-      return optimizer->iterate(law, step_size, x, controls, k);
-    };
-  }
-  return implementation.optimize_control_sequence;
-}
-}  // namespace
 
 Controller::Controller(const System& system, const MpcSettings& settings, const Implementation& implementation)
     : system_(system), settings_(settings) {
@@ -32,7 +16,7 @@ Controller::Controller(const System& system, const MpcSettings& settings, const 
   // enum of the two samplers, not this class.
   s.sample_jumps = settings.controller == mppi_jump::Controller::jump_aware;
   sampler_ = reference::make_sampler(system, s);
-  iterate_ = iteration_of(implementation, system, sampler_);
+  iterate_ = implementation.iteration_with_workspace(system, sampler_);  // optimized/'s workspace kept
   reset();
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "mppi_jump/engine/files.hpp"
 #include "mppi_jump/engine/records.hpp"
@@ -24,14 +25,24 @@ EpisodeResult optimized_episode(const System& s, const MpcSettings& m, const Pro
                                 const EpisodeCheckpoint* r, const CheckpointCallback& c) {
   return optimized::run_episode(s, m, p, r, c);
 }
+reference::IterationFunction reference_iteration(const System&, const reference::Sampler&) {
+  return reference::optimize_control_sequence;  // no workspace to keep
+}
+reference::IterationFunction optimized_iteration(const System& system, const reference::Sampler& sampler) {
+  auto optimizer = std::make_shared<optimized::Optimizer>(system, sampler);
+  return [optimizer](const System&, const reference::Sampler&, UpdateLaw law, double step_size, const Vector& x,
+                     const ControlSequence& controls, std::uint64_t k) {
+    return optimizer->iterate(law, step_size, x, controls, k);
+  };
+}
 }  // namespace
 
 const std::vector<Implementation>& implementations() {
   static const std::vector<Implementation> registry = {
       {"reference", "serial, one function per equation (reference/)", reference_episode,
-       reference::optimize_control_sequence, reference::sample_rollouts},
+       reference::optimize_control_sequence, reference::sample_rollouts, reference_iteration},
       {"optimized", "batched SIMD kernels, OpenMP threads (optimized/)", optimized_episode,
-       optimized::optimize_control_sequence, optimized::sample_rollouts},
+       optimized::optimize_control_sequence, optimized::sample_rollouts, optimized_iteration},
   };
   return registry;
 }

@@ -153,6 +153,16 @@ TEST(Implementations, EveryOneGivesTheSameEpisodeAndUpdate) {
     const UpdateOutcome u = one_update(c, make_mpc_settings(c, system), system, i, nullptr, 5);
     EXPECT_EQ(u.result.controls, u0.result.controls) << i.name;
     EXPECT_EQ(u.result.weights.weights, u0.result.weights.weights) << i.name;
+    // The iteration with its workspace kept gives the same, call after call.
+    const reference::Sampler sampler = controller_sampler(make_mpc_settings(c, system), system);
+    const reference::IterationFunction iterate = i.iteration_with_workspace(system, sampler);
+    const ControlSequence U = u0.controls_before;
+    for (std::uint64_t k : {5u, 6u, 5u}) {
+      const IterationResult kept = iterate(system, sampler, UpdateLaw::importance_sampling, 1.0, u0.initial_state, U, k);
+      const IterationResult fresh = implementations()[0].optimize_control_sequence(
+          system, sampler, UpdateLaw::importance_sampling, 1.0, u0.initial_state, U, k);
+      EXPECT_EQ(kept.controls, fresh.controls) << i.name << " k " << k;
+    }
   }
 }
 

@@ -28,6 +28,10 @@ struct Implementation {
                                                const Vector&, const ControlSequence&, std::uint64_t);
   std::vector<SampleRollout> (*sample_rollouts)(const System&, const reference::Sampler&, const Vector&,
                                                 const ControlSequence&, std::uint64_t);
+  // optimize_control_sequence with a workspace kept across calls (optimized/'s Optimizer, as its
+  // run_episode keeps one) and without the per-sample records: for a caller that iterates one
+  // system and sampler many times (engine::Controller, bench). The same numbers.
+  reference::IterationFunction (*iteration_with_workspace)(const System&, const reference::Sampler&);
 };
 // Every registered implementation, the reference first.
 const std::vector<Implementation>& implementations();
