@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +63,19 @@ void require_writable_output(const std::string& field, const std::string& path) 
   std::remove(probe.c_str());
 }
 
+void require_writable_folder(const std::string& field, const std::string& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec || !std::filesystem::is_directory(folder))
+    throw InvalidSetting(field, "cannot create the folder '" + folder + "'" + (ec ? ": " + ec.message() : ""));
+  const std::filesystem::path probe = std::filesystem::path(folder) / (".write-test." + std::to_string(::getpid()));
+  {
+    std::ofstream out(probe);
+    if (!(out << "x")) throw InvalidSetting(field, "cannot write in '" + folder + "'");
+  }
+  std::filesystem::remove(probe, ec);
+}
+
 void require_output_named(const std::string& field, const std::string& path) {
   if (path.empty()) throw InvalidSetting(field, "must name a file to write (got an empty path)");
   require_writable_output(field, path);
@@ -91,12 +105,29 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
 }
 
 Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header) {
+  return read_numeric_csv(in, path, header, "controls file", true);
+}
+
+namespace {
+// A whole cell as a number: finite (parse_finite_number), or also "nan"/"inf" as strtod reads them.
+std::optional<double> csv_number(const std::string& item, bool finite_only) {
+  if (finite_only) return parse_finite_number(item);
+  if (item.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(item.c_str(), &end);
+  if (*end != '\0') return std::nullopt;
+  return v;
+}
+}  // namespace
+
+Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header,
+                        const std::string& field, bool finite_only) {
   std::string line;
   int line_number = 0;
   // Leading '#' lines are comments: the provenance line the program writes (csv_provenance).
   do {
     if (!std::getline(in, line))
-      throw InvalidSetting("controls file", "'" + path + "' is empty (expected a header line such as u0)");
+      throw InvalidSetting(field, "'" + path + "' is empty (expected a header line such as u0)");
     ++line_number;
   } while (!line.empty() && line[0] == '#');
   std::vector<std::string> names;
@@ -106,11 +137,11 @@ Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<s
     bool numeric = true;
     while (std::getline(ss, item, ',')) {
       names.push_back(item);
-      numeric = numeric && parse_finite_number(item).has_value();
+      numeric = numeric && csv_number(item, finite_only).has_value();
     }
     // A file without its header would silently lose its first row.
     if (names.empty() || numeric)
-      throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +
+      throw InvalidSetting(field, "'" + path + "' line " + std::to_string(line_number) +
                                                 " must be a header of column names such as u0 (got " +
                                                 quote_input(line) + ")");
   }
@@ -122,19 +153,19 @@ Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<s
     std::stringstream ss(line);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      const auto v = parse_finite_number(item);
+      const auto v = csv_number(item, finite_only);
       if (!v)
-        throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +
-                                                  ": " + quote_input(item) + " is not a finite number");
+        throw InvalidSetting(field, "'" + path + "' line " + std::to_string(line_number) +
+                                                  ": " + quote_input(item) + (finite_only ? " is not a finite number" : " is not a number"));
       row.push_back(*v);
     }
     if (row.size() != names.size())
-      throw InvalidSetting("controls file", "'" + path + "' line " + std::to_string(line_number) +
+      throw InvalidSetting(field, "'" + path + "' line " + std::to_string(line_number) +
                                                 ": " + std::to_string(row.size()) + " columns, header has " +
                                                 std::to_string(names.size()));
     rows.push_back(std::move(row));
   }
-  if (in.bad()) throw InvalidSetting("controls file", "cannot read '" + path + "'");
+  if (in.bad()) throw InvalidSetting(field, "cannot read '" + path + "'");
   Matrix m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(names.size()));
   for (std::size_t i = 0; i < rows.size(); ++i)
     for (std::size_t j = 0; j < names.size(); ++j) m(i, j) = rows[i][j];

@@ -20,22 +20,6 @@ using namespace mppi_jump::engine;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-void require_writable_folder(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InvalidSetting("out", "cannot create the folder '" + dir.string() + "'" + (ec ? ": " + ec.message() : ""));
-  const fs::path probe = dir / (".write-test." + std::to_string(::getpid()));
-  {
-    std::ofstream out(probe);
-    if (!(out << "x")) throw InvalidSetting("out", "cannot write in '" + dir.string() + "'");
-  }
-  fs::remove(probe, ec);
-}
-
-}  // namespace
 
 json manifest_of(const Experiment& e, const Shard& shard) {
   json experiment = e.source;
@@ -46,7 +30,7 @@ json manifest_of(const Experiment& e, const Shard& shard) {
 }
 
 void claim_folder(const fs::path& dir, const json& manifest) {
-  require_writable_folder(dir);
+  require_writable_folder("out", dir.string());
   const fs::path p = dir / "manifest.json";
   if (fs::exists(p)) {
     json previous;
@@ -156,28 +140,13 @@ void write_trajectory(const fs::path& p, const System& system, const Matrix& x, 
 
 Matrix read_trajectory(const fs::path& p, std::vector<std::string>& header) {
   std::ifstream in(p);
-  std::string line;
-  if (!in || !std::getline(in, line)) throw InvalidSetting("results", "the trajectory '" + p.string() + "' is missing");
-  header.clear();
-  std::stringstream hs(line);
-  for (std::string item; std::getline(hs, item, ',');) header.push_back(item);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ls(line);
-    for (std::string item; std::getline(ls, item, ',');) {
-      char* end = nullptr;
-      const double v = std::strtod(item.c_str(), &end);
-      if (item.empty() || *end != '\0') throw InvalidSetting("results", "the trajectory '" + p.string() + "' is corrupted");
-      row.push_back(v);
-    }
-    if (row.size() != header.size()) throw InvalidSetting("results", "the trajectory '" + p.string() + "' is corrupted");
-    rows.push_back(row);
+  if (!in || in.peek() == std::ifstream::traits_type::eof())
+    throw InvalidSetting("results", "the trajectory '" + p.string() + "' is missing");
+  try {
+    return read_numeric_csv(in, p.string(), &header, "results", /*finite_only=*/false);  // a diverged state is NaN
+  } catch (const InvalidSetting&) {
+    throw InvalidSetting("results", "the trajectory '" + p.string() + "' is corrupted");
   }
-  Matrix m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(header.size()));
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t c = 0; c < header.size(); ++c) m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
-  return m;
 }
 
 void write_provenance(const fs::path& dir, const std::vector<fs::path>& sources) {

@@ -12,6 +12,7 @@
 
 #include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/reproduce.hpp"
+#include "mppi_jump/experiment/results_folder.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
@@ -382,5 +383,38 @@ TEST(Records, AResumeRefusesARecordOfAnotherRow) {
     EXPECT_NE(std::string(x.what()).find("trials.jsonl' line 2 is corrupted"), std::string::npos) << x.what();
   }
   EXPECT_EQ(read_text(trials), before);
+  fs::remove_all(dir);
+}
+
+// A kept trajectory is read back by the engine's one CSV reader (issue 18): a diverged state's
+// "nan" and "inf" are numbers there; a missing file, a cell that is no number and a short row are
+// refused naming the trajectory.
+TEST(Trajectories, ReadBackWithNonFiniteStatesAndRefusedWhenBroken) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("mppi-jump-trajectories-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  std::vector<std::string> header;
+  const Matrix m = read_trajectory(write("ok.csv", "t,x,y\n0,1,2\n0.1,nan,-inf\n"), header);
+  EXPECT_EQ(header, (std::vector<std::string>{"t", "x", "y"}));
+  ASSERT_EQ(m.rows(), 2);
+  EXPECT_EQ(m(0, 2), 2.0);
+  EXPECT_TRUE(std::isnan(m(1, 1)));
+  EXPECT_EQ(m(1, 2), -std::numeric_limits<double>::infinity());
+  auto refused = [&](const fs::path& p, const std::string& what) {
+    try {
+      read_trajectory(p, header);
+      ADD_FAILURE() << p << " was read";
+    } catch (const InvalidSetting& e) {
+      EXPECT_EQ(std::string(e.what()), "invalid results: the trajectory '" + p.string() + "' is " + what);
+    }
+  };
+  refused(dir / "absent.csv", "missing");
+  refused(write("empty.csv", ""), "missing");
+  refused(write("word.csv", "t,x\n0,abc\n"), "corrupted");
+  refused(write("short.csv", "t,x\n0\n"), "corrupted");
   fs::remove_all(dir);
 }

@@ -35,6 +35,15 @@ Matrix read_numeric_csv(const std::string& path, std::vector<std::string>* heade
 // The same from a stream (`path` only names it in messages): what the file version parses with,
 // and what fuzz/fuzz_csv.cpp feeds. Throws InvalidSetting("controls file", ...).
 Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header = nullptr);
+// The one CSV reader, for any file: errors name `field`; with `finite_only` false, "nan" and
+// "inf" are read as numbers (a CSV the program wrote itself, such as a kept trajectory, holds
+// the states of a diverged episode).
+Matrix read_numeric_csv(std::istream& in, const std::string& path, std::vector<std::string>* header,
+                        const std::string& field, bool finite_only);
+
+// Refuses, before any work, a folder that cannot be made or written in (for `field`): it is
+// created if missing, and a probe file is written in it and removed.
+void require_writable_folder(const std::string& field, const std::string& folder);
 
 // A JSON file given for `field` (config, checkpoint, results), or InvalidSetting naming it.
 nlohmann::json read_json_file(const std::string& path, const std::string& field = "config");
