@@ -18,6 +18,11 @@ Command add_reproduce_command(CLI::App& app) {
   cmd->add_option("--experiment", f->experiment_file,
                         "run this experiment file instead of the shipped table (see experiments/)");
   cmd->add_flag("!--no-figures", f->draw, "write the figure data but do not draw them");
+  cmd->add_flag("--calibration-only", f->calibration_only,
+                "run the calibration alone and stop (then give its --out to each shard as --calibration-from)");
+  cmd->add_option("--calibration-from", f->calibration_from,
+                  "reuse the complete calibration in this --out folder (of a --calibration-only run or any shard) "
+                  "instead of running it again");
 
   return {cmd, [f] { return experiment::run_reproduce(*f); }};
 }

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Section VI on a Slurm cluster: one array task per shard, then one merge job.
-#   sbatch --array=0-19 scripts/reproduce-slurm.sh run   OUT    # 20 shards of both tables
-#   sbatch --dependency=afterok:JOBID scripts/reproduce-slurm.sh merge OUT 20
-# Each shard folder is OUT/shard<i>; a task that dies is resubmitted as is and resumes.
+# Section VI on a Slurm cluster: one calibration job, one array task per shard, then one merge job.
+#   sbatch scripts/reproduce-slurm.sh calibrate OUT                                   # -> JOB0
+#   sbatch --dependency=afterok:JOB0 --array=0-19 scripts/reproduce-slurm.sh run OUT  # -> JOB1
+#   sbatch --dependency=afterok:JOB1 scripts/reproduce-slurm.sh merge OUT 20
+# The calibration runs once (OUT/calibration) and every shard reuses it (--calibration-from),
+# instead of each shard running it again. Each shard folder is OUT/shard<i>; a task that dies
+# is resubmitted as is and resumes.
 # `merge` writes OUT/merged: the same report, byte for byte, as one process would.
 # Not run in CI (no Slurm here); tests/reproduce/test_pipeline.sh runs the same commands
 # under GNU parallel.
@@ -14,14 +17,16 @@ bin=${MPPI_JUMP:-./build/app/mppi-jump}
 mode=$1 out=$2
 export OMP_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
 case "$mode" in
+  calibrate)
+    "$bin" reproduce table1 table2 --calibration-only --out "$out/calibration" ;;
   run)
     i=${SLURM_ARRAY_TASK_ID:?run this as an array job}
     n=${SLURM_ARRAY_TASK_COUNT:?run this as an array job}
-    "$bin" reproduce table1 table2 --shard "$i/$n" --out "$out/shard$i" ;;
+    "$bin" reproduce table1 table2 --shard "$i/$n" --out "$out/shard$i" --calibration-from "$out/calibration" ;;
   merge)
     n=$3
     from=()
     for ((i = 0; i < n; ++i)); do from+=(--from "$out/shard$i"); done
     "$bin" reproduce merge --out "$out/merged" "${from[@]}" ;;
-  *) echo "usage: $0 run OUT | merge OUT N" >&2; exit 2 ;;
+  *) echo "usage: $0 calibrate OUT | run OUT | merge OUT N" >&2; exit 2 ;;
 esac

@@ -46,11 +46,12 @@ Cell cell_of(const Experiment& e, const Records& done, int r, const std::string&
   return c;
 }
 
-Pairing pair_with_old(const Experiment& e, const Records& done, int r, const std::string& name) {
+// The paired trials of `name` and `other` on row r: the same world noise in every trial.
+Pairing pair_with(const Experiment& e, const Records& done, int r, const std::string& name, const std::string& other) {
   Pairing p;
   for (int t = 0; t < e.trials; ++t) {
     const bool a = done.at(job_key(false, r, name, t))["success"].get<bool>();
-    const bool b = done.at(job_key(false, r, "old", t))["success"].get<bool>();
+    const bool b = done.at(job_key(false, r, other, t))["success"].get<bool>();
     p.only_first += a && !b;
     p.only_old += b && !a;
   }
@@ -298,7 +299,8 @@ Analysis analyze(const Experiment& e, const fs::path& dir, const Records& done) 
     RowAnalysis& row = a.rows[r];
     for (const auto& c : e.controllers) {
       row.cells[c.name] = cell_of(e, done, static_cast<int>(r), c.name);
-      if (c.name != "old") row.vs_old[c.name] = pair_with_old(e, done, static_cast<int>(r), c.name);
+      if (c.name != "old") row.vs_old[c.name] = pair_with(e, done, static_cast<int>(r), c.name, "old");
+      if (!c.baseline.empty()) row.vs_baseline[c.name] = pair_with(e, done, static_cast<int>(r), c.name, c.baseline);
     }
     row.samples = setting_number(e, e.rows[r], "samples");
     row.sigma_j = setting_number(e, e.rows[r], "sigma_j");

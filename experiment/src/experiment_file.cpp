@@ -33,9 +33,10 @@ void parse_controllers(const json& j, Experiment& e) {
     throw InvalidSetting("experiment.controllers", "must be a list of {name, settings} (got " +
                                                        std::string(controllers.type_name()) + ")");
   for (const auto& c : controllers) {
-    check_keys(c, "experiment.controllers[]", {"name", "settings"});
+    check_keys(c, "experiment.controllers[]", {"name", "settings", "baseline"});
     e.controllers.push_back({read_field(c, "name", "experiment.controllers[]", json_string),
-                             settings_object(c, "settings", "experiment.controllers[]")});
+                             settings_object(c, "settings", "experiment.controllers[]"),
+                             read_optional(c, "baseline", "experiment.controllers[]", std::string(), json_string)});
   }
   auto has_controller = [&](const std::string& n) {
     return std::any_of(e.controllers.begin(), e.controllers.end(), [&](const auto& c) { return c.name == n; });
@@ -47,6 +48,13 @@ void parse_controllers(const json& j, Experiment& e) {
     if (!names.insert(c.name).second) throw InvalidSetting("experiment.controllers", "names '" + c.name + "' twice");
     if (!plain_name(c.name))
       throw InvalidSetting("experiment.controllers[].name", "must be lower-case letters, digits, - or _ (got " + quote_input(c.name) + ")");
+  }
+  for (const auto& c : e.controllers) {
+    if (c.baseline.empty()) continue;
+    if (c.baseline == c.name || c.baseline == "old" || !has_controller(c.baseline))
+      throw InvalidSetting("experiment.controllers[].baseline",
+                           "must name another controller of the experiment, not old (every controller is paired "
+                           "with old already) and not itself (got " + quote_input(c.baseline) + " for '" + c.name + "')");
   }
 }
 

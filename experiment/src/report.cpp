@@ -75,8 +75,11 @@ void write_results(std::ostream& md, const Experiment& e, const Analysis& a) {
   for (const auto& c : e.controllers) md << " " << c.name << " |";
   for (const auto& c : e.controllers)
     if (c.name != "old") md << " " << c.name << " vs old: b, c, p |";
+  std::size_t baselines = 0;
+  for (const auto& c : e.controllers)
+    if (!c.baseline.empty()) md << " " << c.name << " vs " << c.baseline << ": b, c, p |", ++baselines;
   md << " median ESS (% of M) new / old |\n|---|---|---|";
-  for (std::size_t i = 0; i < e.controllers.size() * 2; ++i) md << "---|";
+  for (std::size_t i = 0; i < e.controllers.size() * 2 + baselines; ++i) md << "---|";
   md << "\n";
   for (std::size_t r = 0; r < e.rows.size(); ++r) {
     const ExperimentRow& row = e.rows[r];
@@ -94,6 +97,11 @@ void write_results(std::ostream& md, const Experiment& e, const Analysis& a) {
     for (const auto& c : e.controllers) {
       if (c.name == "old") continue;
       const Pairing& p = result.vs_old.at(c.name);
+      md << " " << p.only_first << ", " << p.only_old << ", " << fmt("%.3g", p.p) << " |";
+    }
+    for (const auto& c : e.controllers) {
+      if (c.baseline.empty()) continue;
+      const Pairing& p = result.vs_baseline.at(c.name);
       md << " " << p.only_first << ", " << p.only_old << ", " << fmt("%.3g", p.p) << " |";
     }
     md << " " << fmt("%.3g", result.cells.at("new").ess_median) << " / " << fmt("%.3g", result.cells.at("old").ess_median)
@@ -241,6 +249,10 @@ json report_summary(const Experiment& e, const Analysis& a) {
       if (c.name != "old") {
         const Pairing& p = a.rows[r].vs_old.at(c.name);
         out["mcnemar_vs_old"] = {{"b", p.only_first}, {"c", p.only_old}, {"p", p.p}};
+      }
+      if (!c.baseline.empty()) {
+        const Pairing& p = a.rows[r].vs_baseline.at(c.name);
+        out["mcnemar_vs_baseline"] = {{"baseline", c.baseline}, {"b", p.only_first}, {"c", p.only_old}, {"p", p.p}};
       }
       if (e.rows[r].trajectories) {
         const Bands& b = a.rows[r].bands.at(c.name);

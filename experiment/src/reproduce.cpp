@@ -7,6 +7,7 @@
 #include "mppi_jump/experiment/figures.hpp"
 #include "mppi_jump/experiment/merge.hpp"
 #include "mppi_jump/experiment/progress.hpp"
+#include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/report.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
 #include "mppi_jump/experiment/schedule.hpp"
@@ -58,10 +59,24 @@ int run_reproduce(const ReproduceOptions& o) {
   // Check everything before any work: experiments, folders.
   std::vector<Experiment> experiments;
   for (const auto& t : tables) experiments.push_back(load_experiment(o, t));
+  if (o.calibration_only && (shard.count > 1 || figures))
+    throw InvalidSetting("calibration-only", "runs the calibration alone: give no --shard and no figures target");
+  std::vector<std::vector<nlohmann::json>> imported(experiments.size());
+  if (!o.calibration_from.empty())
+    for (std::size_t i = 0; i < experiments.size(); ++i)
+      imported[i] = calibration_to_import(experiments[i], out / experiments[i].name,
+                                          fs::path(o.calibration_from) / experiments[i].name);
   for (const auto& e : experiments) claim_folder(out / e.name, manifest_of(e, shard));
+  for (std::size_t i = 0; i < experiments.size(); ++i)
+    for (const auto& r : imported[i]) append_record(out / experiments[i].name / "calibration.jsonl", r);
   for (const auto& e : experiments) {
-    const Folder folder = run_experiment(e, out / e.name, shard, progress);
-    if (shard.count == 1) {
+    const Folder folder = run_experiment(e, out / e.name, shard, progress, o.calibration_only);
+    if (o.calibration_only) {
+      std::string line = "[" + e.name + "] calibration in " + (out / e.name).string();
+      line += "; each shard reuses it with --calibration-from ";
+      line += out.string();
+      progress.line(line);
+    } else if (shard.count == 1) {
       write_report(e, out / e.name, folder.done);
       write_provenance(out / e.name, {out / e.name});
       progress.line("[" + e.name + "] wrote " + (out / e.name / "report.md").string());

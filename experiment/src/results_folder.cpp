@@ -29,6 +29,28 @@ json manifest_of(const Experiment& e, const Shard& shard) {
   return m;
 }
 
+bool extends_run(const json& previous, const json& manifest) {
+  if (!previous.contains("experiment") || !previous["experiment"].is_object()) return false;
+  json before = previous["experiment"], after = manifest["experiment"];
+  if (!before.contains("controllers") || !before["controllers"].is_array()) return false;
+  // What no record depends on: the title and notes, and a kept controller's baseline (it pairs
+  // records in the report).
+  auto without_baseline = [](json c) {
+    if (c.is_object()) c.erase("baseline");
+    return c;
+  };
+  const json& old_list = before["controllers"];
+  const json& new_list = after["controllers"];
+  if (new_list.size() < old_list.size()) return false;
+  for (std::size_t i = 0; i < old_list.size(); ++i)
+    if (without_baseline(old_list[i]) != without_baseline(new_list[i])) return false;
+  for (const char* k : {"controllers", "title", "notes"}) before.erase(k), after.erase(k);
+  json p = previous, m = manifest;
+  p.erase("experiment");
+  m.erase("experiment");
+  return before == after && p == m;
+}
+
 void claim_folder(const fs::path& dir, const json& manifest) {
   require_writable_folder("out", dir.string());
   const fs::path p = dir / "manifest.json";
@@ -44,12 +66,61 @@ void claim_folder(const fs::path& dir, const json& manifest) {
                                       shorten_echoes(previous.is_object() && previous.contains("format") ? previous["format"].dump() : "none") +
                                       ", expected " + manifest["format"].dump() +
                                       " (a folder of another version of mppi-jump); use another --out");
+    if (previous != manifest && extends_run(previous, manifest)) {
+      // Grown by controllers (or retitled): a trial's world noise is keyed by (seed, trial), never
+      // by the controller list, and calibration runs new and old only, so every record kept stays valid.
+      write_file_atomically(p.string(), [&](std::ostream& out) { out << manifest.dump(2) << '\n'; });
+      return;
+    }
     if (previous != manifest)
       throw InvalidSetting("out", "'" + dir.string() + "' holds a run with other arguments (the experiment or "
-                                  "--shard differ); use another --out, or the same arguments to resume");
+                                  "--shard differ); use another --out, or the same arguments to resume (an experiment that only "
+                                  "appends controllers, or changes the title, notes or baselines, grows it)");
     return;
   }
   write_file_atomically(p.string(), [&](std::ostream& out) { out << manifest.dump(2) << '\n'; });
+}
+
+std::vector<json> calibration_to_import(const Experiment& e, const fs::path& dir, const fs::path& source) {
+  const fs::path m = source / "manifest.json";
+  if (!fs::exists(m))
+    throw InvalidSetting("calibration-from", "'" + source.string() + "' holds no run of " + e.name + " (no manifest.json)");
+  json previous;
+  try {
+    previous = json::parse(read_text(m));
+  } catch (const json::exception&) {
+    throw InvalidSetting("calibration-from", "'" + m.string() + "' is corrupted");
+  }
+  // The calibration is the same whatever the shard, and whatever controllers the table adds.
+  json theirs = previous, ours = manifest_of(e, {});
+  if (theirs.is_object()) theirs.erase("shard");
+  if (theirs != ours && !extends_run(theirs, ours) && !extends_run(ours, theirs))
+    throw InvalidSetting("calibration-from", "'" + source.string() + "' ran another experiment than " + e.name +
+                                                 " (its manifest.json differs); calibrate this one there first");
+  const Folder from = load_folder(source, false);
+  const Folder here = load_folder(dir, false);
+  const auto [candidates, trials, names] = phase_of(e, true);
+  std::vector<json> copy;
+  long missing = 0;
+  for (int t = 0; t < trials; ++t)
+    for (int k = 0; k < candidates; ++k)
+      for (const auto& n : names) {
+        const std::string key = job_key(true, k, n, t);
+        auto it = from.done.find(key);
+        if (it == from.done.end()) {
+          ++missing;
+          continue;
+        }
+        auto mine = here.done.find(key);
+        if (mine != here.done.end() && mine->second != it->second)
+          throw InvalidSetting("calibration-from", "'" + source.string() + "' disagrees with '" + dir.string() + "' on " + key);
+        if (mine == here.done.end()) copy.push_back(it->second);
+      }
+  if (missing > 0)
+    throw InvalidSetting("calibration-from", "'" + source.string() + "' lacks " + std::to_string(missing) + " of " +
+                                                 std::to_string(static_cast<long>(candidates) * trials * names.size()) +
+                                                 " calibration episodes; finish it first (rerun its command, it resumes)");
+  return copy;
 }
 
 Manifest parse_manifest(const std::string& text, const std::string& path) {

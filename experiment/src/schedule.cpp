@@ -67,11 +67,12 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
 
 }  // namespace
 
-long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
+long count_jobs(const Experiment& e, const Folder& f, const Shard& shard, bool calibration_only) {
   long n = 0;
   for (int k = 0; k < static_cast<int>(e.candidates.size()); ++k)
     for (int t = 0; t < e.calibration_trials; ++t)
       for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, k, name, t));
+  if (calibration_only) return n;
   for (int r = 0; r < static_cast<int>(e.rows.size()); ++r)
     for (int t = 0; t < e.trials; ++t)
       if (owned(shard, r, t, static_cast<int>(e.rows.size())))
@@ -79,15 +80,20 @@ long count_jobs(const Experiment& e, const Folder& f, const Shard& shard) {
   return n;
 }
 
-Folder run_experiment(const Experiment& e, const fs::path& dir, const Shard& shard, Progress& progress) {
+Folder run_experiment(const Experiment& e, const fs::path& dir, const Shard& shard, Progress& progress,
+                      bool calibration_only) {
   Folder folder = load_folder(dir, true);
-  progress.restart(e.name, count_jobs(e, folder, shard));
+  progress.restart(e.name, count_jobs(e, folder, shard, calibration_only));
   if (progress.total == 0) progress.line("[" + e.name + "] all trials already in " + dir.string());
   run_jobs(e, folder, true, 0, shard, progress);
   bool collapsed = false;
   const int chosen = choose_candidate(e, summarize_calibration(e, folder.done), &collapsed);
   progress.line("[" + e.name + "] calibration chose candidate " + std::to_string(chosen) + " " +
                 e.candidates[chosen].dump() + (collapsed ? " (weights collapse in every candidate)" : ""));
+  if (calibration_only) {
+    rewrite_canonically(e, folder);
+    return folder;
+  }
   run_jobs(e, folder, false, chosen, shard, progress);
   // Appends follow the job order of this invocation; a folder grown from fewer trials holds
   // them in another order. Rewritten in canonical order, the file is what one run would write.

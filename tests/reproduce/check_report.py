@@ -128,6 +128,18 @@ def check_experiment(d):
             m = got[name]["mcnemar_vs_old"]
             check((m["b"], m["c"]) == (b, c), f"{d}: row {i} {name} discordant pairs")
             close(m["p"], mcnemar(b, c), f"{d}: row {i} {name} McNemar p")
+        # A controller's declared baseline (new-sg's is old-sg): the same pairing against it.
+        for ctl in e["controllers"]:
+            base = ctl.get("baseline")
+            check(("mcnemar_vs_baseline" in got[ctl["name"]]) == bool(base), f"{d}: row {i} {ctl['name']} baseline pairing")
+            if not base:
+                continue
+            name = ctl["name"]
+            b = sum(by[(i, name, t)]["success"] and not by[(i, base, t)]["success"] for t in range(K))
+            c = sum(by[(i, base, t)]["success"] and not by[(i, name, t)]["success"] for t in range(K))
+            m = got[name]["mcnemar_vs_baseline"]
+            check((m["baseline"], m["b"], m["c"]) == (base, b, c), f"{d}: row {i} {name} vs {base} discordant pairs")
+            close(m["p"], mcnemar(b, c), f"{d}: row {i} {name} vs {base} McNemar p")
     ge = sum(counts[(i, "new")] >= counts[(i, "old")] for i in range(len(e["rows"])))
     v = [x for x in summary["verdicts"] if x["finding"].startswith("New MPPI succeeds at least as often")]
     check(len(v) == 1 and v[0]["confirmed"] == (ge == len(e["rows"])), f"{d}: verdict new >= old")

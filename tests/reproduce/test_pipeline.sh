@@ -2,7 +2,8 @@
 # The whole `reproduce` pipeline on tiny experiments (tiny_table{1,2}.json: the pipeline, not
 # the numbers): one uninterrupted run as the oracle; a run killed with -9 and resumed, and an
 # append cut mid-line, each byte-identical to it; other arguments in the same folder refused;
-# GNU parallel running 3 shards and `merge` byte-identical to it; every report number
+# GNU parallel running 3 shards (Table II's reusing one --calibration-only run) and `merge`
+# byte-identical to it; a folder grown by a controller; every report number
 # recomputed by check_report.py; the six figures drawn.
 # Usage: test_pipeline.sh MPPI_JUMP_BINARY SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -86,7 +87,27 @@ grep -q "2 trials per row" "$work/grown/table1/report.md" || fail "a 2-trial rep
 "$bin" reproduce table1 --experiment "$t1" --out "$work/grown" --no-figures 2>/dev/null
 same "$work/one" "$work/grown"
 
-# 5c. Planted outcomes: Table II's trials.jsonl rewritten so that, in row 0, new succeeds in
+# 5c. A folder grown by a controller (old-sg appended; new-sg gains its baseline): the records
+#     kept are valid (a trial's noise does not depend on the controller list) and the result is
+#     the bytes of one run with every controller. Going back to fewer controllers is refused.
+/usr/bin/python3 - "$t1" "$work/without_old_sg.json" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1]))
+e["controllers"] = [c for c in e["controllers"] if c["name"] != "old-sg"]
+for c in e["controllers"]:
+    c.pop("baseline", None)
+json.dump(e, open(sys.argv[2], "w"), indent=1, ensure_ascii=False)
+PY
+"$bin" reproduce table1 --experiment "$work/without_old_sg.json" --out "$work/grown-ctl" --no-figures 2>/dev/null
+grep -q "old-sg" "$work/grown-ctl/table1/report.md" && fail "old-sg ran before it was added"
+"$bin" reproduce table1 --experiment "$t1" --out "$work/grown-ctl" --no-figures 2>/dev/null
+same "$work/one" "$work/grown-ctl"
+set +e
+msg=$("$bin" reproduce table1 --experiment "$work/without_old_sg.json" --out "$work/grown-ctl" --no-figures 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] && echo "$msg" | grep -q "holds a run with other arguments" || fail "fewer controllers: exit $rc, '$msg'"
+
+# 5d. Planted outcomes: Table II's trials.jsonl rewritten so that, in row 0, new succeeds in
 #     trials 0 and 2 and old only in trial 1. The report is then rebuilt from the records alone
 #     (nothing is rerun): successes 2 and 1, McNemar pairs b = 2 (only new), c = 1 (only old),
 #     p = 2·P(X ≤ 1 | 3, ½) = 1. A report that paired trial t with another trial, or read the
@@ -115,7 +136,7 @@ if got != want: sys.exit(f'FAIL: planted outcomes: got {got}, want {want}')
 PY
 /usr/bin/python3 "$src/check_report.py" "$work/planted"
 
-# 5d. Trial t of a reproduce row is trial t of `compare` with the same settings (both derive
+# 5e. Trial t of a reproduce row is trial t of `compare` with the same settings (both derive
 #     trial t's noise from (seed, t) through the same layer), and the trials of a row differ:
 #     a reproduce that ran every trial as trial 0 would record one episode three times.
 /usr/bin/python3 - "$bin" "$work/one/table2" "$t2" <<'PY'
@@ -143,9 +164,30 @@ PY
 parallel --will-cite --halt now,fail=1 -j2 \
   "$bin" reproduce table1 --experiment {2} --out "$work/shard{1}" --shard {1}/3 --no-figures \
   ::: 0 1 2 ::: "$t1" 2>/dev/null
+#    Table II's shards calibrate once: --calibration-only, then --calibration-from in each shard,
+#    which then runs no calibration episode of its own (its timing.jsonl has none).
+"$bin" reproduce table2 --experiment "$t2" --out "$work/calibrated" --calibration-only 2>/dev/null
+[ ! -s "$work/calibrated/table2/trials.jsonl" ] || fail "--calibration-only ran table trials"
+cmp -s "$work/calibrated/table2/calibration.jsonl" "$work/one/table2/calibration.jsonl" \
+  || fail "--calibration-only: calibration.jsonl differs from one run's"
 parallel --will-cite --halt now,fail=1 -j2 \
   "$bin" reproduce table2 --experiment {2} --out "$work/shard{1}" --shard {1}/3 --no-figures \
-  ::: 0 1 2 ::: "$t2" 2>/dev/null
+  --calibration-from "$work/calibrated" ::: 0 1 2 ::: "$t2" 2>/dev/null
+for i in 0 1 2; do
+  ! grep -q '"key":"c/' "$work/shard$i/table2/timing.jsonl" || fail "shard $i reran the calibration"
+done
+#    Refused: a calibration of another experiment, an incomplete one (nothing is written).
+"$bin" reproduce table1 --experiment "$work/other_seed.json" --out "$work/other" --calibration-only 2>/dev/null
+mkdir -p "$work/halfcal/table2" && cp "$work/calibrated/table2/manifest.json" "$work/halfcal/table2/"
+head -n 3 "$work/calibrated/table2/calibration.jsonl" > "$work/halfcal/table2/calibration.jsonl"
+for args in "table1|$t1|$work/other|ran another experiment" "table2|$t2|$work/halfcal|calibration episodes; finish it first"; do
+  IFS='|' read -r tab exp from want <<<"$args"
+  set +e
+  msg=$("$bin" reproduce "$tab" --experiment "$exp" --out "$work/refused" --shard 0/3 --calibration-from "$from" 2>&1); rc=$?
+  set -e
+  [ $rc -eq 2 ] && echo "$msg" | grep -q "$want" || fail "--calibration-from $from: exit $rc, '$msg'"
+  [ ! -f "$work/refused/$tab/calibration.jsonl" ] || fail "--calibration-from $from wrote records"
+done
 set +e
 msg=$("$bin" reproduce merge --out "$work/partial" --from "$work/shard0" --from "$work/shard1" 2>&1); rc=$?
 set -e

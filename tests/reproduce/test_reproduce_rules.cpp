@@ -188,6 +188,47 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
   j = good;
   j.erase("calibration");
   EXPECT_NE(error_of(j).find("experiment.calibration"), std::string::npos);
+  // A baseline names another controller: not old (every one is paired with old), not itself.
+  ASSERT_EQ(good["controllers"][2]["name"], "new-sg");
+  for (const nlohmann::json& bad : {nlohmann::json("old"), nlohmann::json("new-sg"), nlohmann::json("old-gs"),
+                                    nlohmann::json(3)}) {
+    j = good;
+    j["controllers"][2]["baseline"] = bad;
+    EXPECT_NE(error_of(j).find("experiment.controllers[].baseline"), std::string::npos) << bad << ": " << error_of(j);
+  }
+  j = good;
+  j["controllers"][2]["baseline"] = "new-brownian";
+  EXPECT_EQ(error_of(j), "");
+}
+
+// A folder grows by controllers appended (a trial's noise does not depend on the list) and by a
+// new title, notes or baseline; any other change is another run.
+TEST(ResultsFolder, ExtendsARunOnlyByWhatNoRecordDependsOn) {
+  const Experiment e = parse_experiment(shipped_experiment("table1"));
+  const nlohmann::json full = manifest_of(e, {});
+  nlohmann::json fewer = full;
+  auto& list = fewer["experiment"]["controllers"];
+  list.erase(list.size() - 1);                 // without old-sg
+  list[2].erase("baseline");                   // new-sg without its baseline
+  EXPECT_TRUE(extends_run(fewer, full));
+  EXPECT_FALSE(extends_run(full, fewer));      // dropping a controller
+  EXPECT_TRUE(extends_run(full, full));
+  nlohmann::json retitled = full;
+  retitled["experiment"]["title"] = "another title";
+  retitled["experiment"]["notes"] = "other notes";
+  EXPECT_TRUE(extends_run(full, retitled));
+  nlohmann::json changed = full;
+  changed["experiment"]["controllers"][1]["settings"]["law"] = "sg";  // old changed
+  EXPECT_FALSE(extends_run(full, changed));
+  nlohmann::json reordered = fewer;
+  std::swap(reordered["experiment"]["controllers"][0], reordered["experiment"]["controllers"][1]);
+  EXPECT_FALSE(extends_run(reordered, full));
+  nlohmann::json other_seed = full;
+  other_seed["experiment"]["seed"] = 1;
+  EXPECT_FALSE(extends_run(full, other_seed));
+  nlohmann::json shard = full;
+  shard["shard"] = "0/2";
+  EXPECT_FALSE(extends_run(full, shard));
 }
 
 }  // namespace

@@ -556,6 +556,17 @@ std::vector<Case> cases() {
        {"invalid out", "holds a run with other arguments"},
        {file("e.json", kExperiment), prelude("reproduce table1 --experiment e.json --out o"),
         file("e2.json", experiment_with("\"lambda\": 1.0", "\"lambda\": 2.0"))}},
+      {"ReproduceCalibrationFromNowhere", "reproduce", C::input_file,
+       "reproduce table1 --experiment e.json --shard 0/2 --calibration-from nowhere --out o",
+       {"invalid calibration-from", "holds no run of"}, {file("e.json", kExperiment)}},
+      {"ReproduceCalibrationFromAnotherExperiment", "reproduce", C::resume_file,
+       "reproduce table1 --experiment e2.json --shard 0/2 --calibration-from c --out o",
+       {"invalid calibration-from", "ran another experiment"},
+       {file("e.json", kExperiment), prelude("reproduce table1 --experiment e.json --calibration-only --out c"),
+        file("e2.json", experiment_with("\"lambda\": 1.0", "\"lambda\": 2.0"))}},
+      {"ReproduceCalibrationOnlySharded", "reproduce", C::field,
+       "reproduce table1 --experiment e.json --shard 0/2 --calibration-only --out o",
+       {"invalid calibration-only", "no --shard"}, {file("e.json", kExperiment)}},
   };
   return v;
 }

@@ -52,6 +52,7 @@ struct RowAnalysis {
   double samples = 0, sigma_j = 0, nu = 0;
   std::map<std::string, Cell> cells;      // by controller
   std::map<std::string, Pairing> vs_old;  // every controller but old
+  std::map<std::string, Pairing> vs_baseline;  // every controller with a baseline (only_old: only the baseline)
   std::map<std::string, Bands> bands;     // by controller, where the row keeps trajectories
 };
 

@@ -18,6 +18,9 @@ using engine::Config;
 struct ExperimentController {
   std::string name;          // "new", "old", "new-sg", ...
   nlohmann::json settings;   // Config fields
+  // The controller it is a control for, beyond old: new-sg's is old-sg (the same law without
+  // sampled jumps), so the report pairs them as well. Empty: paired with old only.
+  std::string baseline;
 };
 
 struct ExperimentRow {

@@ -20,6 +20,8 @@ struct ReproduceOptions {
   std::vector<std::string> merge_from;
   std::string experiment_file;       // run this experiment instead of a shipped one
   bool draw = true;                  // run scripts/figures.py after the report
+  bool calibration_only = false;     // run the calibration and stop (seed shards with it)
+  std::string calibration_from;      // a folder whose complete calibration this run reuses
 };
 
 /// Runs what `options` asks for; returns the exit status. Throws InvalidSetting on bad input.

@@ -20,9 +20,22 @@ namespace mppi_jump::experiment {
 /// rerunning the first 25), and the shard.
 nlohmann::json manifest_of(const Experiment& e, const Shard& shard);
 
+/// True when `manifest` is `previous` with controllers appended to the experiment's list, and at
+/// most the title, the notes or a kept controller's baseline changed: nothing a record depends on.
+/// Such a run grows the folder (claim_folder accepts it and rewrites the manifest).
+bool extends_run(const nlohmann::json& previous, const nlohmann::json& manifest);
+
 /// Creates the folder and its manifest, or checks that the folder was started with the same
-/// arguments (else InvalidSetting naming "out").
+/// arguments or ones that extend the run (else InvalidSetting naming "out").
 void claim_folder(const std::filesystem::path& dir, const nlohmann::json& manifest);
+
+/// The records of the complete calibration of `e` in `source` (another folder of the same
+/// experiment, e.g. one run with --calibration-only) that `dir` lacks: appended to `dir`'s
+/// calibration.jsonl, a shard does not rerun the calibration. Checks only, writes nothing (so a
+/// refusal leaves no folder behind): InvalidSetting naming "calibration-from" if `source` ran
+/// another experiment, holds an incomplete calibration, or disagrees with a record `dir` holds.
+std::vector<nlohmann::json> calibration_to_import(const Experiment& e, const std::filesystem::path& dir,
+                                                  const std::filesystem::path& source);
 
 /// A shard folder's manifest.json as merge reads it (`path` names it in messages), or
 /// InvalidSetting naming "from": the experiment and the shard's "i/n" ("" for none).
