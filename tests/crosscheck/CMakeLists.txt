@@ -15,12 +15,12 @@ foreach(name ${MPPI_JUMP_CROSSCHECKS})
   set_tests_properties(crosscheck.${name} PROPERTIES LABELS crosscheck TIMEOUT 120)
 endforeach()
 
-# reference/ against optimized/: bit-identical for every setting, thread count and instruction
-# set; the kernels' primitives against SLEEF's scalar functions, Eigen and Random123; no
-# allocation in an optimized iteration.
+# Every implementation of the engine's registry against its reference entry: bit-identical for
+# every setting, thread count and instruction set; the kernels' primitives against SLEEF's
+# scalar functions, Eigen and Random123; no allocation in an optimized iteration.
 include(GoogleTest)
 add_executable(crosscheck_reference_vs_optimized test_reference_vs_optimized.cpp test_kernel_primitives.cpp)
-target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::optimized rapidcheck rapidcheck_gtest
+target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::engine mppi_jump::optimized rapidcheck rapidcheck_gtest
                       GTest::gtest_main)
 gtest_discover_tests(crosscheck_reference_vs_optimized PROPERTIES LABELS crosscheck
                      ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=100 verbose_progress=0")

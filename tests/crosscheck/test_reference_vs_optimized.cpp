@@ -1,6 +1,10 @@
-// reference/ and optimized/ behind one API give the same numbers, bit for bit, for every
-// shipped system, setting, sample count, thread count and instruction set (as Abseil checks
-// its slow and fast Randen against one golden array).
+// Every implementation of the engine's registry (engine::implementations(): optimized, and any
+// registered later) gives the numbers of the registry's "reference" entry, bit for bit, for
+// every shipped system, setting, sample count, thread count and instruction set, through the
+// registry's own operations: run_episode, optimize_control_sequence, sample_rollouts and
+// iteration_with_workspace (as BLIS tests each kernel behind its one interface, and Abseil
+// checks its slow and fast Randen against one golden array). The tests of optimized/'s kernels
+// themselves (which systems have one, the instruction sets) are at the top.
 #include <gtest/gtest.h>
 #include <omp.h>
 #include <rapidcheck.h>
@@ -11,6 +15,7 @@
 #include <functional>
 
 #include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/quadrotor.hpp"
@@ -22,8 +27,27 @@
 #include "cart_pendulum_batched_kernels.hpp"
 
 using namespace mppi_jump;
+using engine::Implementation;
 
 namespace {
+
+// The registry's reference entry: what every other entry is compared against.
+const Implementation& the_reference() { return engine::find_implementation("reference"); }
+
+// Every registered implementation but the reference, in the registry's order: the parameters
+// of the TEST_Ps below, so a third implementation is cross-checked as soon as it is registered.
+std::vector<const Implementation*> implementations_to_check() {
+  std::vector<const Implementation*> all;
+  for (const Implementation& i : engine::implementations())
+    if (std::string(i.name) != the_reference().name) all.push_back(&i);
+  return all;
+}
+
+// A test run once per implementation to check: implementation() is the parameter's entry.
+class SameBitsAsTheReference : public ::testing::TestWithParam<const Implementation*> {
+ protected:
+  const Implementation& implementation() const { return *GetParam(); }
+};
 
 // Bitwise equality (so +0 and −0 differ), with any NaN equal to any NaN (both sides mark a
 // diverged rollout with NaN; the payload is not part of the contract).
@@ -70,7 +94,40 @@ bool same_bits(double a, double b) {
   return ::testing::AssertionSuccess();
 }
 
-// Runs `body` once per (instruction set, thread count), restoring both afterwards.
+::testing::AssertionResult same_episode(const EpisodeResult& a, const EpisodeResult& b) {
+  if (auto r = same_bits(a.states, b.states); !r) return ::testing::AssertionFailure() << "states " << r.message();
+  if (auto r = same_bits(a.controls, b.controls); !r) return ::testing::AssertionFailure() << "controls " << r.message();
+  if (auto r = same_bits(a.true_diffusion, b.true_diffusion); !r)
+    return ::testing::AssertionFailure() << "true diffusion " << r.message();
+  if (auto r = same_bits(a.true_marks, b.true_marks); !r) return ::testing::AssertionFailure() << "true marks " << r.message();
+  if (a.true_jumps != b.true_jumps) return ::testing::AssertionFailure() << "true jumps";
+  if (!same_bits(a.running_cost, b.running_cost)) return ::testing::AssertionFailure() << "running cost";
+  if (a.nonfinite_samples != b.nonfinite_samples) return ::testing::AssertionFailure() << "non-finite samples";
+  if (!same_bits(a.min_effective_sample_size, b.min_effective_sample_size))
+    return ::testing::AssertionFailure() << "minimum effective sample size";
+  if (a.effective_sample_sizes.size() != b.effective_sample_sizes.size())
+    return ::testing::AssertionFailure() << "number of iterations";
+  for (std::size_t i = 0; i < a.effective_sample_sizes.size(); ++i)
+    if (!same_bits(a.effective_sample_sizes[i], b.effective_sample_sizes[i]))
+      return ::testing::AssertionFailure() << "effective sample size of iteration " << i;
+  if (a.outcome.success != b.outcome.success || a.outcome.reason != b.outcome.reason)
+    return ::testing::AssertionFailure() << "outcome";
+  if (a.aborted != b.aborted || a.abort_reason != b.abort_reason) return ::testing::AssertionFailure() << "aborted";
+  return ::testing::AssertionSuccess();
+}
+
+// The error message of `f` (empty if it returned).
+std::string numerical_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const NumericalError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Runs `body` once per (instruction set of optimized/'s kernels, OpenMP thread count), the
+// process-wide configuration no implementation's numbers may depend on, restoring both afterwards.
 void for_every_kernel(const std::vector<int>& thread_counts, const std::function<void()>& body) {
   const std::string isa = optimized::instruction_set();
   const int threads = omp_get_max_threads();
@@ -158,36 +215,61 @@ ControlSequence wavy_controls(const System& system, int horizon) {
   return U;
 }
 
-void expect_same_everything(const Case& c) {
+// sample_rollouts, optimize_control_sequence with both laws (with the samples' records), and
+// iteration_with_workspace with both laws alternately on one workspace, against the reference.
+void expect_same_everything(const Implementation& implementation, const Case& c) {
   SCOPED_TRACE(c.name);
+  const Implementation& reference = the_reference();
   const reference::Sampler sampler = reference::make_sampler(*c.system, c.settings);
   const std::uint64_t k = 5;
-  const auto expected = reference::sample_rollouts(*c.system, sampler, c.x, c.controls, k);
-  const IterationResult is = reference::optimize_control_sequence(*c.system, sampler, UpdateLaw::importance_sampling,
-                                                                  1.0, c.x, c.controls, k);
-  const IterationResult sg = reference::optimize_control_sequence(*c.system, sampler, UpdateLaw::stochastic_gradient,
-                                                                  0.37, c.x, c.controls, k);
+  const auto expected = reference.sample_rollouts(*c.system, sampler, c.x, c.controls, k);
+  const IterationResult is = reference.optimize_control_sequence(*c.system, sampler, UpdateLaw::importance_sampling,
+                                                                 1.0, c.x, c.controls, k);
+  const IterationResult sg = reference.optimize_control_sequence(*c.system, sampler, UpdateLaw::stochastic_gradient,
+                                                                 0.37, c.x, c.controls, k);
   for_every_kernel({1, 2, 3, 7}, [&] {
-    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(*c.system, sampler, c.x, c.controls, k), expected));
-    const IterationResult got_is = optimized::optimize_control_sequence(*c.system, sampler, UpdateLaw::importance_sampling,
-                                                                        1.0, c.x, c.controls, k);
+    EXPECT_TRUE(same_rollouts(implementation.sample_rollouts(*c.system, sampler, c.x, c.controls, k), expected));
+    const IterationResult got_is = implementation.optimize_control_sequence(
+        *c.system, sampler, UpdateLaw::importance_sampling, 1.0, c.x, c.controls, k);
     EXPECT_TRUE(same_iteration(got_is, is));
     EXPECT_TRUE(same_rollouts(got_is.samples, is.samples));
-    optimized::Optimizer optimizer(*c.system, sampler);
-    EXPECT_TRUE(same_iteration(optimizer.iterate(UpdateLaw::stochastic_gradient, 0.37, c.x, c.controls, k), sg));
-    EXPECT_TRUE(same_iteration(optimizer.iterate(UpdateLaw::importance_sampling, 1.0, c.x, c.controls, k), is));
+    const IterationResult got_sg = implementation.optimize_control_sequence(
+        *c.system, sampler, UpdateLaw::stochastic_gradient, 0.37, c.x, c.controls, k);
+    EXPECT_TRUE(same_iteration(got_sg, sg));
+    EXPECT_TRUE(same_rollouts(got_sg.samples, sg.samples));
+    const reference::IterationFunction iterate = implementation.iteration_with_workspace(*c.system, sampler);
+    EXPECT_TRUE(same_iteration(iterate(*c.system, sampler, UpdateLaw::stochastic_gradient, 0.37, c.x, c.controls, k), sg));
+    EXPECT_TRUE(same_iteration(iterate(*c.system, sampler, UpdateLaw::importance_sampling, 1.0, c.x, c.controls, k), is));
   });
 }
 
 }  // namespace
 
-TEST(ReferenceVsOptimized, ShippedSystemsHaveTheBatchedKernel) {
+// --- The registry --------------------------------------------------------------------------------
+
+TEST(Registry, EveryImplementationButTheReferenceIsCrossChecked) {
+  ASSERT_FALSE(engine::implementations().empty());
+  EXPECT_STREQ(engine::implementations().front().name, "reference");  // the entry compared against
+  EXPECT_EQ(&the_reference(), &engine::implementations().front());
+  const std::vector<const Implementation*> checked = implementations_to_check();
+  EXPECT_EQ(checked.size() + 1, engine::implementations().size());
+  EXPECT_FALSE(checked.empty());  // otherwise the TEST_Ps below compare nothing
+  for (const Implementation* i : checked) EXPECT_NE(i, &the_reference());
+}
+
+// --- optimized/'s kernels themselves -----------------------------------------------------------
+
+TEST(OptimizedKernels, ShippedSystemsHaveTheBatchedKernel) {
   EXPECT_TRUE(optimized::has_batched_kernel(CartPole()));
   EXPECT_TRUE(optimized::has_batched_kernel(Quadrotor()));
   EXPECT_TRUE(optimized::has_batched_kernel(general_linear_system()));
   EXPECT_TRUE(optimized::has_batched_kernel(wide_linear_system()));
   EXPECT_FALSE(optimized::available_instruction_sets().empty());
   EXPECT_EQ(optimized::available_instruction_sets().back(), "sse2");
+}
+
+TEST(OptimizedKernels, UnknownInstructionSetIsRefused) {
+  EXPECT_THROW(optimized::set_instruction_set("avx1024"), InvalidSetting);
 }
 
 // Parameters away from 1 and 0, so that no factor of the model's expressions is exact by
@@ -227,48 +309,53 @@ Quadrotor unusual_quadrotor() {
 // one the CPU lacks is reported as skipped, by name, instead of being left out silently.
 const std::vector<std::string> kBuiltInstructionSets = {"avx512", "avx2", "sse2"};
 
-TEST(ReferenceVsOptimized, TheTestsKnowEveryInstructionSetOfThisCpu) {
+TEST(OptimizedKernels, TheTestsKnowEveryInstructionSetOfThisCpu) {
   for (const std::string& name : optimized::available_instruction_sets())
     EXPECT_NE(std::find(kBuiltInstructionSets.begin(), kBuiltInstructionSets.end(), name),
               kBuiltInstructionSets.end())
         << name;
 }
 
-class ReferenceVsOptimizedOnInstructionSet : public ::testing::TestWithParam<std::string> {};
+// Every implementation to check against the reference, on the parameter's instruction set.
+class SameBitsAsTheReferenceOnInstructionSet : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(ReferenceVsOptimizedOnInstructionSet, ShippedSystems) {
+TEST_P(SameBitsAsTheReferenceOnInstructionSet, ShippedSystems) {
   const std::vector<std::string> here = optimized::available_instruction_sets();
   if (std::find(here.begin(), here.end(), GetParam()) == here.end())
     GTEST_SKIP() << "this CPU lacks " << GetParam() << ": no test in this file ran its kernels";
   const std::string isa = optimized::instruction_set();
   optimized::set_instruction_set(GetParam());
   ASSERT_EQ(optimized::instruction_set(), GetParam());
+  const Implementation& reference = the_reference();
   const CartPole cartpole = unusual_cartpole();
   const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
-  for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
-           {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
-    SCOPED_TRACE(system->name());
-    SamplerSettings s = settings_for(*system, 37, 25, dt);
-    s.jump_rate = 10.0;
-    const reference::Sampler sampler = reference::make_sampler(*system, s);
-    const Vector x = system->default_initial_state();
-    const ControlSequence U = wavy_controls(*system, 25);
-    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(*system, sampler, x, U, 5),
-                              reference::sample_rollouts(*system, sampler, x, U, 5)));
-    EXPECT_TRUE(same_iteration(
-        optimized::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5),
-        reference::optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5)));
-  }
+  for (const Implementation* implementation : implementations_to_check())
+    for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
+             {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
+      SCOPED_TRACE(std::string(implementation->name) + ", " + system->name());
+      SamplerSettings s = settings_for(*system, 37, 25, dt);
+      s.jump_rate = 10.0;
+      const reference::Sampler sampler = reference::make_sampler(*system, s);
+      const Vector x = system->default_initial_state();
+      const ControlSequence U = wavy_controls(*system, 25);
+      EXPECT_TRUE(same_rollouts(implementation->sample_rollouts(*system, sampler, x, U, 5),
+                                reference.sample_rollouts(*system, sampler, x, U, 5)));
+      EXPECT_TRUE(same_iteration(
+          implementation->optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5),
+          reference.optimize_control_sequence(*system, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 5)));
+    }
   optimized::set_instruction_set(isa);
 }
 
-INSTANTIATE_TEST_SUITE_P(InstructionSets, ReferenceVsOptimizedOnInstructionSet,
+INSTANTIATE_TEST_SUITE_P(InstructionSets, SameBitsAsTheReferenceOnInstructionSet,
                          ::testing::ValuesIn(kBuiltInstructionSets),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
-// Every setting that changes the kernel's path, on every shipped system.
-TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
+// --- Every implementation against the reference (Implementations/SameBitsAsTheReference.*/<name>)
+
+// Every setting that changes the kernel's path, on every shipped system and two linear ones.
+TEST_P(SameBitsAsTheReference, RolloutsAndUpdatesForEverySetting) {
   const CartPole cartpole = unusual_cartpole();
   const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
@@ -279,7 +366,7 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
     for (int samples : {1, 7, 37}) {
       Case c{system->name() + " M " + std::to_string(samples), system, settings_for(*system, samples, 25, dt),
              system->default_initial_state(), wavy_controls(*system, 25)};
-      expect_same_everything(c);
+      expect_same_everything(implementation(), c);
     }
     Case base{system->name(), system, settings_for(*system, 23, 20, dt), system->default_initial_state(),
               wavy_controls(*system, 20)};
@@ -287,7 +374,7 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
       Case c = base;
       c.name += ", old controller (no jumps sampled)";
       c.settings.sample_jumps = false;
-      expect_same_everything(c);
+      expect_same_everything(implementation(), c);
     }
     {
       Case c = base;
@@ -295,7 +382,7 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
       c.settings.importance_noise = ImportanceNoise::brownian;
       c.settings.jump_scaling = JumpScaling::sde;
       c.settings.exploration = 1.0;
-      expect_same_everything(c);
+      expect_same_everything(implementation(), c);
     }
     {
       Case c = base;
@@ -304,7 +391,7 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
       c.settings.exploration = 0.6;
       c.settings.sigma_d = full_covariance(system->diffusion_dim(), 0.3);
       c.settings.sigma_j = full_covariance(system->jump_dim(), 1.5);
-      expect_same_everything(c);
+      expect_same_everything(implementation(), c);
     }
     {
       Case c = base;
@@ -312,22 +399,23 @@ TEST(ReferenceVsOptimized, RolloutsAndUpdatesForEverySetting) {
       c.settings.jump_rate = 30.0 * 0.01 / dt;  // ν Δt = 0.3
       c.settings.sigma_j = Matrix::Zero(system->jump_dim(), system->jump_dim());
       c.settings.sigma_j(0, 0) = 3.0;
-      expect_same_everything(c);
+      expect_same_everything(implementation(), c);
     }
   }
 }
 
-TEST(ReferenceVsOptimized, ManySamplesNotAMultipleOfTheLanes) {
+TEST_P(SameBitsAsTheReference, ManySamplesNotAMultipleOfTheLanes) {
   const CartPole cartpole;  // the program's defaults
   const Quadrotor quadrotor;
-  expect_same_everything(Case{"cartpole M 1001", &cartpole, settings_for(cartpole, 1001, 30, 0.02),
-                              cartpole.default_initial_state(), wavy_controls(cartpole, 30)});
-  expect_same_everything(Case{"quadrotor M 1001", &quadrotor, settings_for(quadrotor, 1001, 12, 0.01),
-                              quadrotor.default_initial_state(), wavy_controls(quadrotor, 12)});
+  expect_same_everything(implementation(), Case{"cartpole M 1001", &cartpole, settings_for(cartpole, 1001, 30, 0.02),
+                                                cartpole.default_initial_state(), wavy_controls(cartpole, 30)});
+  expect_same_everything(implementation(), Case{"quadrotor M 1001", &quadrotor, settings_for(quadrotor, 1001, 12, 0.01),
+                                                quadrotor.default_initial_state(), wavy_controls(quadrotor, 12)});
 }
 
-// Rollouts that diverge: NaN costs and records from the step where the state stops being finite.
-TEST(ReferenceVsOptimized, DivergingRollouts) {
+// Rollouts that diverge: NaN costs and records from the step where the state stops being
+// finite; every sample diverges, so both laws fail with the reference's error.
+TEST_P(SameBitsAsTheReference, DivergingRollouts) {
   LinearSystemMatrices m;
   m.A = (Matrix(2, 2) << 400, 0, 0, 1).finished();  // x₁ grows ×9 per step of 0.02: overflows
   m.B = m.G = m.H = Matrix::Identity(2, 2);
@@ -338,18 +426,26 @@ TEST(ReferenceVsOptimized, DivergingRollouts) {
   s.sigma_d = 1e3 * Matrix::Identity(2, 2);
   const reference::Sampler sampler = reference::make_sampler(system, s);
   const ControlSequence U = Matrix::Zero(2, 400);
-  const auto expected = reference::sample_rollouts(system, sampler, m.x0, U, 3);
+  const Implementation& reference = the_reference();
+  const auto expected = reference.sample_rollouts(system, sampler, m.x0, U, 3);
   ASSERT_TRUE(std::isnan(expected[0].state_cost));  // the case is what it claims
-  for_every_kernel({1, 2}, [&] {
-    EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(system, sampler, m.x0, U, 3), expected));
-    optimized::Optimizer optimizer(system, sampler);
-    EXPECT_THROW(optimizer.iterate(UpdateLaw::importance_sampling, 1.0, m.x0, U, 3), NumericalError);
-  });
+  for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+    const std::string expected_error =
+        numerical_error_of([&] { reference.optimize_control_sequence(system, sampler, law, 1.0, m.x0, U, 3); });
+    ASSERT_FALSE(expected_error.empty());
+    for_every_kernel({1, 2}, [&] {
+      EXPECT_TRUE(same_rollouts(implementation().sample_rollouts(system, sampler, m.x0, U, 3), expected));
+      EXPECT_EQ(numerical_error_of([&] { implementation().optimize_control_sequence(system, sampler, law, 1.0, m.x0, U, 3); }),
+                expected_error);
+      const reference::IterationFunction iterate = implementation().iteration_with_workspace(system, sampler);
+      EXPECT_EQ(numerical_error_of([&] { iterate(system, sampler, law, 1.0, m.x0, U, 3); }), expected_error);
+    });
+  }
 }
 
 // Some samples diverge (a huge jump sends the pole's rate to ~1e145, its square overflows a
 // few steps later), the others do not: weights count the NaN costs, the update skips them.
-TEST(ReferenceVsOptimized, PartlyDivergingRolloutsAndTheirUpdate) {
+TEST_P(SameBitsAsTheReference, PartlyDivergingRolloutsAndTheirUpdate) {
   const CartPole cartpole = unusual_cartpole();
   SamplerSettings s = settings_for(cartpole, 37, 20, 0.02);
   s.sigma_j = Matrix::Constant(1, 1, 1e290);
@@ -358,28 +454,36 @@ TEST(ReferenceVsOptimized, PartlyDivergingRolloutsAndTheirUpdate) {
   const reference::Sampler sampler = reference::make_sampler(cartpole, s);
   const Vector x = cartpole.default_initial_state();
   const ControlSequence U = wavy_controls(cartpole, 20);
-  const auto expected = reference::sample_rollouts(cartpole, sampler, x, U, 4);
+  const Implementation& reference = the_reference();
+  const auto expected = reference.sample_rollouts(cartpole, sampler, x, U, 4);
   int nan_costs = 0;
   for (const auto& r : expected) nan_costs += std::isnan(r.importance_cost);
   ASSERT_GT(nan_costs, 0);  // the case is what it claims: some diverge,
   ASSERT_LT(nan_costs, 37);  // and some do not
   for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
-    const IterationResult want = reference::optimize_control_sequence(cartpole, sampler, law, 0.6, x, U, 4);
+    const IterationResult want = reference.optimize_control_sequence(cartpole, sampler, law, 0.6, x, U, 4);
     ASSERT_EQ(want.weights.diagnostics.nonfinite_costs + want.weights.diagnostics.infinite_costs, nan_costs);
     for_every_kernel({1, 2}, [&] {
-      EXPECT_TRUE(same_rollouts(optimized::sample_rollouts(cartpole, sampler, x, U, 4), expected));
-      optimized::Optimizer optimizer(cartpole, sampler);
-      EXPECT_TRUE(same_iteration(optimizer.iterate(law, 0.6, x, U, 4), want));
+      EXPECT_TRUE(same_rollouts(implementation().sample_rollouts(cartpole, sampler, x, U, 4), expected));
+      const IterationResult got = implementation().optimize_control_sequence(cartpole, sampler, law, 0.6, x, U, 4);
+      EXPECT_TRUE(same_iteration(got, want));
+      EXPECT_TRUE(same_rollouts(got.samples, want.samples));
+      const reference::IterationFunction iterate = implementation().iteration_with_workspace(cartpole, sampler);
+      EXPECT_TRUE(same_iteration(iterate(cartpole, sampler, law, 0.6, x, U, 4), want));
     });
   }
 }
 
-TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
+// Closed-loop episodes (run_episode): both shipped systems and the linear system, both
+// samplers (new: jump-aware, old: Gaussian-only), both laws; every field of the episode.
+TEST_P(SameBitsAsTheReference, EpisodesAreBitIdentical) {
   const CartPole cartpole = unusual_cartpole();
   const Quadrotor quadrotor = unusual_quadrotor();
-  for (const System* system : {static_cast<const System*>(&cartpole), static_cast<const System*>(&quadrotor)}) {
+  const LinearSystem linear = general_linear_system();
+  int episodes = 0;
+  for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
+           {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
     MpcSettings s;
-    const double dt = system == &cartpole ? 0.02 : 0.01;
     s.sampler = settings_for(*system, 64, 30, dt);
     s.steps = 15;
     s.iterations_per_step = 2;
@@ -395,22 +499,20 @@ TEST(ReferenceVsOptimized, EpisodesAreBitIdentical) {
         s.law = law;
         SCOPED_TRACE(system->name() + (controller == Controller::jump_aware ? " new" : " old") +
                      (law == UpdateLaw::importance_sampling ? " is" : " sg"));
-        const EpisodeResult expected = reference::run_episode(*system, s);
+        const EpisodeResult expected = the_reference().run_episode(*system, s, {}, nullptr, {});
+        ASSERT_FALSE(expected.aborted);
         for_every_kernel({1, 2, 5}, [&] {
-          const EpisodeResult got = optimized::run_episode(*system, s);
-          EXPECT_TRUE(same_bits(got.states, expected.states));
-          EXPECT_TRUE(same_bits(got.controls, expected.controls));
-          EXPECT_TRUE(same_bits(got.running_cost, expected.running_cost));
-          EXPECT_EQ(got.nonfinite_samples, expected.nonfinite_samples);
-          EXPECT_TRUE(same_bits(got.min_effective_sample_size, expected.min_effective_sample_size));
-          EXPECT_EQ(got.outcome.success, expected.outcome.success);
+          EXPECT_TRUE(same_episode(implementation().run_episode(*system, s, {}, nullptr, {}), expected));
         });
+        ++episodes;
       }
   }
+  EXPECT_EQ(episodes, 12);
 }
 
-// Generated settings: random sizes, rates, covariances, exploration, scalings and keys.
-RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedSettingsOfEveryShippedSystem, ()) {
+// Generated settings: random sizes, rates, covariances, exploration, scalings and keys; the
+// rollouts and one update of a generated law, every implementation against the reference.
+RC_GTEST_PROP(SameBitsAsTheReferenceProperty, GeneratedSettingsOfEveryShippedSystem, ()) {
   const CartPole cartpole = unusual_cartpole();
   const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
@@ -433,15 +535,24 @@ RC_GTEST_PROP(ReferenceVsOptimizedProperty, GeneratedSettingsOfEveryShippedSyste
   s.sample_jumps = *rc::gen::arbitrary<bool>();
   s.seed = *rc::gen::arbitrary<std::uint64_t>();
   const std::uint64_t k = *rc::gen::arbitrary<std::uint64_t>();
+  const UpdateLaw law = *rc::gen::element(UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient);
   const reference::Sampler sampler = reference::make_sampler(system, s);
   const ControlSequence U = wavy_controls(system, s.horizon);
   const Vector x = system.default_initial_state();
-  const auto expected = reference::sample_rollouts(system, sampler, x, U, k);
+  const auto expected = the_reference().sample_rollouts(system, sampler, x, U, k);
+  IterationResult expected_update;
+  const std::string update_error = numerical_error_of(
+      [&] { expected_update = the_reference().optimize_control_sequence(system, sampler, law, 0.8, x, U, k); });
   const std::string isa = optimized::instruction_set();
-  for (const std::string& name : optimized::available_instruction_sets()) {
-    optimized::set_instruction_set(name);
-    RC_ASSERT(same_rollouts(optimized::sample_rollouts(system, sampler, x, U, k), expected));
-  }
+  for (const Implementation* implementation : implementations_to_check())
+    for (const std::string& name : optimized::available_instruction_sets()) {
+      optimized::set_instruction_set(name);
+      RC_ASSERT(same_rollouts(implementation->sample_rollouts(system, sampler, x, U, k), expected));
+      IterationResult got;
+      RC_ASSERT(numerical_error_of([&] { got = implementation->optimize_control_sequence(system, sampler, law, 0.8, x, U, k); }) ==
+                update_error);
+      if (update_error.empty()) RC_ASSERT(same_iteration(got, expected_update));
+    }
   optimized::set_instruction_set(isa);
 }
 
@@ -458,34 +569,43 @@ class CartPendulum final : public physics::TemplatedSystem<mppi_jump_test::CartP
   const void* batched_parameters() const override { return &parameters(); }
 };
 
-TEST(ReferenceVsOptimized, AUsersTemplatedModelOnItsOwnBatchedKernels) {
-  const CartPendulum system;
-  ASSERT_TRUE(optimized::has_batched_kernel(system));
-  {
-    const reference::Sampler sampler = reference::make_sampler(system, settings_for(system, 7, 5, 0.02));
-    EXPECT_TRUE(optimized::Optimizer(system, sampler).batched());
-  }
+Case cart_pendulum_case(const CartPendulum& system) {
   Case base{"cart pendulum", &system, settings_for(system, 37, 30, 0.05), system.default_initial_state(),
             wavy_controls(system, 30)};
   base.settings.sigma_d = full_covariance(3, 0.8);
   base.settings.sigma_j = full_covariance(3, 3.0);
   base.settings.jump_rate = 3.0;
-  expect_same_everything(base);
-  Case sde = base;
-  sde.name += ", sde scaling, brownian importance noise";
-  sde.settings.jump_scaling = JumpScaling::sde;
-  sde.settings.importance_noise = ImportanceNoise::brownian;
-  expect_same_everything(sde);
-  // The wall is reached (the projection and the penalty's select both take effect).
+  return base;
+}
+
+// optimized/ runs it on its own batched kernels, and the case reaches the wall (the
+// projection and the penalty's select both take effect).
+TEST(OptimizedKernels, AUsersTemplatedModelRunsOnItsOwnBatchedKernels) {
+  const CartPendulum system;
+  ASSERT_TRUE(optimized::has_batched_kernel(system));
+  const Case base = cart_pendulum_case(system);
   const reference::Sampler sampler = reference::make_sampler(system, base.settings);
+  EXPECT_TRUE(optimized::Optimizer(system, sampler).batched());
   bool clamped = false;
   for (const SampleRollout& r : reference::sample_rollouts(system, sampler, base.x, base.controls, 5))
     clamped = clamped || r.states.row(2).maxCoeff() == system.parameters().wall;
   EXPECT_TRUE(clamped);
 }
 
-TEST(ReferenceVsOptimized, SystemsWithoutABatchedKernelUseTheReferenceKernel) {
-  // A user's own system: the reference's per-sample kernel, in parallel, the same numbers.
+TEST_P(SameBitsAsTheReference, AUsersTemplatedModelOnItsOwnBatchedKernels) {
+  const CartPendulum system;
+  const Case base = cart_pendulum_case(system);
+  expect_same_everything(implementation(), base);
+  Case sde = base;
+  sde.name += ", sde scaling, brownian importance noise";
+  sde.settings.jump_scaling = JumpScaling::sde;
+  sde.settings.importance_noise = ImportanceNoise::brownian;
+  expect_same_everything(implementation(), sde);
+}
+
+TEST_P(SameBitsAsTheReference, SystemsWithoutABatchedKernelUseTheReferenceKernel) {
+  // A user's own system: optimized/ runs the reference's per-sample kernel, in parallel; every
+  // implementation gives the reference's numbers.
   class Pendulum final : public ControlChannelSystem {
    public:
     std::string name() const override { return "pendulum"; }
@@ -503,18 +623,20 @@ TEST(ReferenceVsOptimized, SystemsWithoutABatchedKernelUseTheReferenceKernel) {
   const reference::Sampler sampler = reference::make_sampler(pendulum, s);
   const Vector x = pendulum.default_initial_state();
   const ControlSequence U = wavy_controls(pendulum, 10);
-  const IterationResult expected =
-      reference::optimize_control_sequence(pendulum, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 2);
-  for_every_kernel({1, 3}, [&] {
-    const IterationResult got =
-        optimized::optimize_control_sequence(pendulum, sampler, UpdateLaw::importance_sampling, 1.0, x, U, 2);
-    EXPECT_TRUE(same_iteration(got, expected));
-    EXPECT_TRUE(same_rollouts(got.samples, expected.samples));
-  });
+  for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
+    const IterationResult expected = the_reference().optimize_control_sequence(pendulum, sampler, law, 1.0, x, U, 2);
+    for_every_kernel({1, 3}, [&] {
+      const IterationResult got = implementation().optimize_control_sequence(pendulum, sampler, law, 1.0, x, U, 2);
+      EXPECT_TRUE(same_iteration(got, expected));
+      EXPECT_TRUE(same_rollouts(got.samples, expected.samples));
+      const reference::IterationFunction iterate = implementation().iteration_with_workspace(pendulum, sampler);
+      EXPECT_TRUE(same_iteration(iterate(pendulum, sampler, law, 1.0, x, U, 2), expected));
+    });
+  }
 }
 
-TEST(ReferenceVsOptimized, FailuresInsideTheParallelRegionAreReported) {
-  // A singular metric (a control no noise reaches): the optimized version throws the
+TEST_P(SameBitsAsTheReference, FailuresInsideTheParallelRegionAreReported) {
+  // A singular metric (a control no noise reaches): every implementation throws the
   // reference's error, it does not terminate or swallow it.
   LinearSystemMatrices m;
   m.A = Matrix::Zero(2, 2);
@@ -526,30 +648,26 @@ TEST(ReferenceVsOptimized, FailuresInsideTheParallelRegionAreReported) {
   const LinearSystem system(m);
   SamplerSettings s = settings_for(system, 8, 5, 0.1);
   const reference::Sampler sampler = reference::make_sampler(system, s);
+  const ControlSequence U = Matrix::Zero(1, 5);
+  const int threads = omp_get_max_threads();
   omp_set_num_threads(2);
-  std::string expected, got;
-  try {
-    reference::sample_rollouts(system, sampler, m.x0, Matrix::Zero(1, 5), 0);
-  } catch (const NumericalError& e) {
-    expected = e.what();
-  }
-  try {
-    optimized::sample_rollouts(system, sampler, m.x0, Matrix::Zero(1, 5), 0);
-  } catch (const NumericalError& e) {
-    got = e.what();
-  }
+  const std::string expected =
+      numerical_error_of([&] { the_reference().sample_rollouts(system, sampler, m.x0, U, 0); });
   EXPECT_FALSE(expected.empty());
-  EXPECT_EQ(got, expected);
+  EXPECT_EQ(numerical_error_of([&] { implementation().sample_rollouts(system, sampler, m.x0, U, 0); }), expected);
+  EXPECT_EQ(numerical_error_of([&] {
+              implementation().optimize_control_sequence(system, sampler, UpdateLaw::importance_sampling, 1.0, m.x0, U, 0);
+            }),
+            numerical_error_of([&] {
+              the_reference().optimize_control_sequence(system, sampler, UpdateLaw::importance_sampling, 1.0, m.x0, U, 0);
+            }));
+  omp_set_num_threads(threads);
 }
 
-TEST(ReferenceVsOptimized, UnknownInstructionSetIsRefused) {
-  EXPECT_THROW(optimized::set_instruction_set("avx1024"), InvalidSetting);
-}
-
-// Issue 10's numerical trouble, handled alike by both implementations: extreme temperatures,
-// exploration near 0, costs that overflow to +inf, every sample non-finite. Either both return
-// the same finite, clamped controls with the same diagnostics, or both fail with the same error.
-TEST(ReferenceVsOptimized, NumericalTroubleIsHandledAlike) {
+// Issue 10's numerical trouble, handled alike by every implementation: extreme temperatures,
+// exploration near 0, costs that overflow to +inf, every sample non-finite. Either all return
+// the same finite, clamped controls with the same diagnostics, or all fail with the same error.
+TEST_P(SameBitsAsTheReference, NumericalTroubleIsHandledAlike) {
   const CartPole cartpole = unusual_cartpole();
   struct Trouble {
     std::string name;
@@ -575,13 +693,9 @@ TEST(ReferenceVsOptimized, NumericalTroubleIsHandledAlike) {
     const Vector x = cartpole.default_initial_state();
     const ControlSequence U = wavy_controls(cartpole, 15);
     for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
-      std::string expected_error;
       IterationResult expected;
-      try {
-        expected = reference::optimize_control_sequence(cartpole, sampler, law, 0.5, x, U, 6);
-      } catch (const NumericalError& e) {
-        expected_error = e.what();
-      }
+      const std::string expected_error = numerical_error_of(
+          [&] { expected = the_reference().optimize_control_sequence(cartpole, sampler, law, 0.5, x, U, 6); });
       if (t.name.rfind("jumps", 0) == 0 && expected_error.empty())  // the case is what it claims
         EXPECT_GT(expected.weights.diagnostics.infinite_costs + expected.weights.diagnostics.nonfinite_costs, 0);
       if (expected_error.empty()) {
@@ -589,24 +703,29 @@ TEST(ReferenceVsOptimized, NumericalTroubleIsHandledAlike) {
         EXPECT_LE(expected.controls.cwiseAbs().maxCoeff(), cartpole.parameters().force_limit);
       }
       for_every_kernel({1, 2}, [&] {
-        optimized::Optimizer optimizer(cartpole, sampler);
-        std::string got_error;
-        try {
-          const IterationResult& got = optimizer.iterate(law, 0.5, x, U, 6);
-          EXPECT_TRUE(same_iteration(got, expected));
-        } catch (const NumericalError& e) {
-          got_error = e.what();
-        }
-        EXPECT_EQ(got_error, expected_error);
+        IterationResult got;
+        EXPECT_EQ(numerical_error_of(
+                      [&] { got = implementation().optimize_control_sequence(cartpole, sampler, law, 0.5, x, U, 6); }),
+                  expected_error);
+        if (expected_error.empty()) EXPECT_TRUE(same_iteration(got, expected));
+        const reference::IterationFunction iterate = implementation().iteration_with_workspace(cartpole, sampler);
+        EXPECT_EQ(numerical_error_of([&] { got = iterate(cartpole, sampler, law, 0.5, x, U, 6); }), expected_error);
+        if (expected_error.empty()) EXPECT_TRUE(same_iteration(got, expected));
       });
     }
   }
 }
 
-// optimized/'s episode (its own iteration wrapper around the shared loop) against the plain
-// replay of Algorithm 1 driven by optimized/'s iteration: a second oracle beside
-// EpisodesAreBitIdentical for the law, αᵏ and k the wrapper passes on (issue 9).
-TEST(OptimizedEpisode, EqualsAPlainReplayOfAlgorithm1) {
+INSTANTIATE_TEST_SUITE_P(Implementations, SameBitsAsTheReference, ::testing::ValuesIn(implementations_to_check()),
+                         [](const ::testing::TestParamInfo<const Implementation*>& info) { return info.param->name; });
+
+// Each implementation's episode (its own iteration wrapper around the shared loop) against the
+// plain replay of Algorithm 1 driven by the same implementation's optimize_control_sequence: a
+// second oracle beside EpisodesAreBitIdentical for the law, αᵏ and k the wrapper passes on
+// (issue 9). Implementations/OwnEpisode.EqualsAPlainReplayOfAlgorithm1/<name>.
+class OwnEpisode : public SameBitsAsTheReference {};
+
+TEST_P(OwnEpisode, EqualsAPlainReplayOfAlgorithm1) {
   const CartPole cp;
   for (Controller controller : {Controller::jump_aware, Controller::gaussian_only})
     for (UpdateLaw law : {UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient}) {
@@ -632,11 +751,14 @@ TEST(OptimizedEpisode, EqualsAPlainReplayOfAlgorithm1) {
       s.true_noise.jump_rate = 12.0;
       s.true_noise.seed = 4;
       s.true_noise.trial = 6;
-      const EpisodeResult e = optimized::run_episode(cp, s);
-      const test::PlainEpisode plain = test::plain_algorithm1(cp, s, optimized::optimize_control_sequence);
+      const EpisodeResult e = implementation().run_episode(cp, s, {}, nullptr, {});
+      const test::PlainEpisode plain = test::plain_algorithm1(cp, s, implementation().optimize_control_sequence);
       EXPECT_EQ(e.states, plain.states);
       EXPECT_EQ(e.controls, plain.controls);
       EXPECT_EQ(e.effective_sample_sizes, plain.effective_sample_sizes);
       EXPECT_NEAR(e.running_cost, plain.running_cost, 1e-12 * plain.running_cost);
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(Implementations, OwnEpisode, ::testing::ValuesIn(implementations_to_check()),
+                         [](const ::testing::TestParamInfo<const Implementation*>& info) { return info.param->name; });
