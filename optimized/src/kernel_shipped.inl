@@ -2,27 +2,24 @@
 // kernel_<isa>.cpp after mppi_jump/optimized/detail/kernel.inl (which a user's batched model
 // includes too, without this file: cmake/mppi_jump-batched.cmake).
 
-// dx = (A x + G u) dt + B dw + H dP, q = ½ xᵀQx, φ = ½ xᵀQ_f x (reference/src/linear.cpp).
+// dx = (A x + G u) dt + B dw + H dP, q = ½ xᵀQx, φ = ½ xᵀQ_f x: the physics template of
+// mppi_jump/physics/linear.hpp on Lanes (reference/src/linear.cpp runs it on double), in the
+// Euler step of the reference's Eigen expressions (reference/src/dynamics.cpp):
+//   x ← x + (A x + G u) Δt + B ε √Δt [+ H ε_J s]
 struct LinearModel {
-  int n, m, p, q;
-  const double *A, *G, *B, *H, *Q, *Q_final;
+  physics::LinearModel<Lanes> physics;
   struct Cache {};
   void prepare(const vd*, Cache&) const {}
-  vd quadratic(const double* M, const vd* x) const {
-    vd Mx[kMaxDim];
-    for (int i = 0; i < n; ++i) Mx[i] = matvec_row(M, n, n, i, x);
-    return 0.5 * eigen_dot(x, Mx, n);
-  }
-  vd state_cost(const vd* x, const Cache&) const { return quadratic(Q, x); }
-  vd terminal_cost(const vd* x) const { return quadratic(Q_final, x); }
+  vd state_cost(const vd* x, const Cache&) const { return physics.state_cost(x); }
+  vd terminal_cost(const vd* x) const { return physics.terminal_cost(x); }
   void step(vd* x, const StepInputs& in, const Cache&) const {
+    const int n = physics.p.n;
     vd u[kMaxChannels], next[kMaxDim];
-    for (int j = 0; j < m; ++j) u[j] = splat(in.u[j]);
+    for (int j = 0; j < physics.p.m; ++j) u[j] = splat(in.u[j]);
     for (int i = 0; i < n; ++i) {
-      const vd drift = matvec_row(A, n, n, i, x) + matvec_row(G, n, m, i, u);
-      vd increment = matvec_row(B, n, p, i, in.eps) * in.sqrt_dt;
-      if (in.any_jump)
-        increment = select(in.jump, increment + matvec_row(H, n, q, i, in.mark) * in.jump_scale, increment);
+      const vd drift = physics.drift_row(x, i) + physics.control_row(u, i);
+      vd increment = physics.diffusion_row(in.eps, i) * in.sqrt_dt;
+      if (in.any_jump) increment = select(in.jump, increment + physics.jump_row(in.mark, i) * in.jump_scale, increment);
       next[i] = (x[i] + drift * in.dt) + increment;
     }
     for (int i = 0; i < n; ++i) x[i] = next[i];
@@ -44,8 +41,8 @@ void rollouts(const KernelProblem& pr, const KernelOutput& out, int first, int c
     case BatchedModel::user:  // a user's model has kernels of its own (rollouts_of_physics)
       break;
     case BatchedModel::linear:
-      rollouts_of(LinearModel{pr.n, pr.m, pr.p, pr.q, pr.A, pr.G, pr.B, pr.H, pr.Q, pr.Q_final},
-                  pr.n, pr.m, pr.p, pr.q, pr, out, first, count);
+      rollouts_of(LinearModel{{{pr.n, pr.m, pr.p, pr.q, pr.A, pr.G, pr.B, pr.H, pr.Q, pr.Q_final}}}, pr.n, pr.m,
+                  pr.p, pr.q, pr, out, first, count);
       break;
   }
 }

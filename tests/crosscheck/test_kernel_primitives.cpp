@@ -7,13 +7,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "mppi_jump/optimized/detail/kernel_api.hpp"
 #include "mppi_jump/elementary.hpp"
+#include "mppi_jump/linear.hpp"
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
+#include "mppi_jump/physics/reference_scalar.hpp"
 
 using namespace mppi_jump;
 using optimized::detail::IsaKernels;
@@ -119,3 +123,80 @@ TEST_P(KernelPrimitives, PhiloxLanesEqualRandom123) {
 
 INSTANTIATE_TEST_SUITE_P(InstructionSets, KernelPrimitives, ::testing::Values("sse2", "avx2", "avx512"),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// The physics template of the linear system (mppi_jump/physics/linear.hpp) on double, as the
+// reference's LinearSystem runs it, against the Eigen expressions it replaced (`A * x`,
+// `0.5 * x.dot(Q * x)`): the same bits for every size the reference takes (the kernels' up to
+// 13, and beyond, where Eigen's gemv sums in column blocks), including ±0, ±∞ and NaN.
+namespace {
+bool same_bits_or_both_nan(double a, double b) { return (std::isnan(a) && std::isnan(b)) || same_bits(a, b); }
+}  // namespace
+
+TEST(LinearPhysicsOnDouble, MatrixVectorAndDotProductsInEigensOrder) {
+  using S = physics::ReferenceScalar;
+  std::mt19937_64 rng(20261219);
+  std::uniform_real_distribution<double> d(-3, 3);
+  struct Shape {
+    int rows, cols, trials;
+  };
+  std::vector<Shape> shapes;
+  for (int rows = 1; rows <= 6; ++rows)
+    for (int cols = 1; cols <= 14; ++cols) shapes.push_back({rows, cols, 200});
+  for (int size : {15, 31, 64, 127, 128, 129, 130, 200, 301}) {
+    shapes.push_back({size, size, 4});
+    shapes.push_back({3, size, 20});
+    shapes.push_back({1, size, 20});
+  }
+  shapes.push_back({4001, 130, 1});  // Eigen's blocks of 4 columns from 4000 rows on
+  for (const Shape& shape : shapes) {
+    long bad_row = 0, bad_dot = 0;
+    for (int trial = 0; trial < shape.trials; ++trial) {
+      Matrix A(shape.rows, shape.cols);
+      for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = d(rng);
+      Vector v(shape.cols), w(shape.cols);
+      for (int j = 0; j < shape.cols; ++j) {
+        v[j] = d(rng);
+        w[j] = d(rng);
+      }
+      if (trial % 4 == 1) v[trial % shape.cols] = -0.0;
+      if (trial % 4 == 2) A(0, trial % shape.cols) = -0.0;
+      const Vector Av = A * v;
+      for (int i = 0; i < shape.rows; ++i)
+        bad_row += !same_bits(physics::matvec_row<S>(A.data(), shape.rows, shape.cols, i, v.data()), Av[i]);
+      bad_dot += !same_bits(physics::eigen_dot<S>(v.data(), w.data(), shape.cols), v.dot(w));
+    }
+    EXPECT_EQ(bad_row, 0) << shape.rows << " x " << shape.cols;
+    EXPECT_EQ(bad_dot, 0) << "size " << shape.cols;
+  }
+}
+
+TEST(LinearPhysicsOnDouble, TheLinearSystemsFunctionsAreEigensExpressions) {
+  std::mt19937_64 rng(20261220);
+  std::uniform_real_distribution<double> d(-2, 2);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 9, 12, 13, 20, 130}) {
+    LinearSystemMatrices m;
+    m.A = Matrix(n, n);
+    m.Q = Matrix(n, n);
+    m.Q_final = Matrix(n, n);
+    for (Matrix* M : {&m.A, &m.Q, &m.Q_final})
+      for (Eigen::Index i = 0; i < M->size(); ++i) M->data()[i] = d(rng);
+    m.B = m.G = m.H = Matrix::Identity(n, n);
+    m.x0 = Vector::Zero(n);
+    const LinearSystem system(m);
+    long bad = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      Vector x(n);
+      for (int i = 0; i < n; ++i) x[i] = d(rng);
+      if (trial % 5 == 1) x[trial % n] = -0.0;
+      if (trial % 5 == 2) x[trial % n] = trial % 2 ? inf : -inf;
+      if (trial % 5 == 3) x[trial % n] = nan;
+      if (trial % 5 == 4) x.setZero();
+      const Vector f = system.drift(x), eigen_f = m.A * x;
+      for (int i = 0; i < n; ++i) bad += !same_bits_or_both_nan(f[i], eigen_f[i]);
+      bad += !same_bits_or_both_nan(system.state_cost(x), 0.5 * x.dot(m.Q * x));
+      bad += !same_bits_or_both_nan(system.terminal_cost(x), 0.5 * x.dot(m.Q_final * x));
+    }
+    EXPECT_EQ(bad, 0) << "n " << n;
+  }
+}

@@ -5,8 +5,9 @@
 //   W (lanes), vd (W doubles), vu (W uint64), vm (W int64 mask), vsqrt, vmul32 (32x32->64 bit
 //   products of the low halves), vlog, vsincos (SLEEF's deterministic cinz functions),
 // and after kernel_api.hpp (at namespace scope), which brings the physics templates
-// (mppi_jump/physics/: the shipped systems' f, G, q, φ, written once for the reference and
-// for these lanes) and the stream purposes and size limits (mppi_jump/streams_and_limits.hpp).
+// (mppi_jump/physics/: the shipped systems' f, G, q, φ and Eigen's orders of summation, written
+// once for the reference and for these lanes) and the stream purposes and size limits
+// (mppi_jump/streams_and_limits.hpp).
 //
 // What it changes against reference/ and why: SIMD lanes are samples (W rollouts advance in
 // lock-step, structure of arrays), state and costs live in registers, nothing is allocated,
@@ -15,7 +16,8 @@
 // is bit for bit the reference's rollout. The orders are Eigen's (baseline SSE2 build):
 //   matrix x vector  Σ_j A_ij v_j summed j = 0, 1, ... from 0     (matvec_row below)
 //   vector . vector  Eigen's two-lane tree                          (eigen_dot below)
-// and both are pinned against Eigen by tests/crosscheck/test_kernel_primitives.cpp.
+// both the templates of mppi_jump/physics/linear.hpp on Lanes (the reference's linear system
+// runs them on double), pinned against Eigen by tests/crosscheck/test_kernel_primitives.cpp.
 
 constexpr unsigned long long kPhiloxM0 = 0xD2E7470EE14C6C93ull, kPhiloxM1 = 0xCA5A826395121157ull;
 constexpr unsigned long long kPhiloxW0 = 0x9E3779B97F4A7C15ull, kPhiloxW1 = 0xBB67AE8584CAA73Bull;
@@ -134,55 +136,6 @@ inline void standard_normals(unsigned long long iteration, vu sample, unsigned l
 }
 
 // --- Eigen's orders ----------------------------------------------------------------------------
-// Row i of A v (A rows x cols, column-major): Eigen's gemv accumulates from 0 in column order.
-inline vd matvec_row(const double* A, int rows, int cols, int i, const vd* v) {
-  vd acc = splat(0.0);
-  for (int j = 0; j < cols; ++j) acc = A[i + j * rows] * v[j] + acc;
-  return acc;
-}
-
-// Σ t_k as Eigen's vectorised redux sums a dot product of two dense vectors (2-double packets,
-// two accumulators, then the packet's two halves, then the tail).
-inline vd eigen_sum(const vd* t, int count) {
-  if (count < 2) return t[0];
-  const int packets = (count / 2) * 2, packets2 = (count / 4) * 4;
-  vd a0 = t[0], a1 = t[1];
-  if (packets > 2) {
-    vd b0 = t[2], b1 = t[3];
-    for (int k = 4; k < packets2; k += 4) {
-      a0 = a0 + t[k];
-      a1 = a1 + t[k + 1];
-      b0 = b0 + t[k + 2];
-      b1 = b1 + t[k + 3];
-    }
-    a0 = a0 + b0;
-    a1 = a1 + b1;
-    if (packets > packets2) {
-      a0 = a0 + t[packets2];
-      a1 = a1 + t[packets2 + 1];
-    }
-  }
-  vd r = a0 + a1;
-  for (int k = packets; k < count; ++k) r = r + t[k];
-  return r;
-}
-
-inline vd eigen_dot(const vd* a, const vd* b, int count) {
-  vd t[kMaxDim] = {};
-  for (int k = 0; k < count; ++k) t[k] = a[k] * b[k];
-  return eigen_sum(t, count);
-}
-
-// --- Models: the Euler step of each system around its f, G, B, H, q, φ ------------------------
-struct StepInputs {
-  const double* u;  // m, the nominal control of this step (the same for every lane)
-  const vd* eps;    // p, ε
-  const vd* mark;   // q, ε_J (zero where no jump)
-  vm jump;          // I_j per lane
-  bool any_jump;
-  double dt, sqrt_dt, jump_scale;
-};
-
 // The scalar primitives of the physics templates (mppi_jump/physics/reference_scalar.hpp says
 // what each must do) on W lanes. Lanes lives in this translation unit's anonymous namespace,
 // so every physics instantiation on it has internal linkage: code built for AVX can never be
@@ -193,6 +146,25 @@ struct Lanes {
   static void sincos(vd x, vd& s, vd& c) { vsincos(x, s, c); }
   static vd sqrt(vd x) { return vsqrt(x); }
   static vd select(vm condition, vd yes, vd no) { return condition ? yes : no; }
+};
+
+// Row i of A v (A rows x cols, column-major): Eigen's gemv accumulates from 0 in column order.
+inline vd matvec_row(const double* A, int rows, int cols, int i, const vd* v) {
+  return physics::matvec_row<Lanes>(A, rows, cols, i, v);
+}
+
+// a · b as Eigen's vectorised redux sums a dot product of two dense vectors (2-double packets,
+// two accumulators, then the packet's two halves, then the tail).
+inline vd eigen_dot(const vd* a, const vd* b, int count) { return physics::eigen_dot<Lanes>(a, b, count); }
+
+// --- Models: the Euler step of each system around its f, G, B, H, q, φ ------------------------
+struct StepInputs {
+  const double* u;  // m, the nominal control of this step (the same for every lane)
+  const vd* eps;    // p, ε
+  const vd* mark;   // q, ε_J (zero where no jump)
+  vm jump;          // I_j per lane
+  bool any_jump;
+  double dt, sqrt_dt, jump_scale;
 };
 
 // A system in the templated form whose noise enters through its control channels (B = H = G):

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "mppi_jump/physics/cartpole.hpp"
+#include "mppi_jump/physics/linear.hpp"
 #include "mppi_jump/physics/quadrotor.hpp"
 #include "mppi_jump/streams_and_limits.hpp"
 
