@@ -36,7 +36,8 @@ void add_setting_flags(CLI::App* cmd, SettingFlags& f, bool controller) {
     }
   if (controller)
     cmd->add_option("--implementation", f.implementation,
-                    "optimized (batched SIMD kernels, OpenMP threads; default) | reference (serial); bit-identical results");
+                    "optimized (batched SIMD kernels, OpenMP threads; default) | reference (serial) | lockstep (serial, all "
+                    "samples stepped together); bit-identical results");
 }
 }  // namespace
 

@@ -5,6 +5,7 @@ add_library(mppi_jump_reference
   src/dynamics.cpp
   src/cost.cpp
   src/rollout.cpp
+  src/lockstep.cpp
   src/update.cpp
   src/mpc.cpp
   src/cartpole.cpp

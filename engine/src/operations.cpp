@@ -7,6 +7,7 @@
 #include "mppi_jump/engine/files.hpp"
 #include "mppi_jump/engine/records.hpp"
 #include "mppi_jump/engine/statistics.hpp"
+#include "mppi_jump/lockstep.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/rollout.hpp"
@@ -28,6 +29,13 @@ EpisodeResult optimized_episode(const System& s, const MpcSettings& m, const Pro
 reference::IterationFunction reference_iteration(const System&, const reference::Sampler&) {
   return reference::optimize_control_sequence;  // no workspace to keep
 }
+EpisodeResult lockstep_episode(const System& s, const MpcSettings& m, const ProgressCallback& p,
+                               const EpisodeCheckpoint* r, const CheckpointCallback& c) {
+  return lockstep::run_episode(s, m, p, r, c);
+}
+reference::IterationFunction lockstep_iteration(const System&, const reference::Sampler&) {
+  return lockstep::optimize_control_sequence;  // no workspace to keep
+}
 reference::IterationFunction optimized_iteration(const System& system, const reference::Sampler& sampler) {
   auto optimizer = std::make_shared<optimized::Optimizer>(system, sampler);
   return [optimizer](const System&, const reference::Sampler&, UpdateLaw law, double step_size, const Vector& x,
@@ -43,6 +51,10 @@ const std::vector<Implementation>& implementations() {
        reference::optimize_control_sequence, reference::sample_rollouts, reference_iteration},
       {"optimized", "batched SIMD kernels, OpenMP threads (optimized/)", optimized_episode,
        optimized::optimize_control_sequence, optimized::sample_rollouts, optimized_iteration},
+      // Step i of every sample together: one call per step of a batched system's functions (a
+      // numpy system from Python); any other System through per-sample calls (serial).
+      {"lockstep", "serial, all samples stepped together: one batched call per step (mppi_jump/lockstep.hpp)",
+       lockstep_episode, lockstep::optimize_control_sequence, lockstep::sample_rollouts, lockstep_iteration},
   };
   return registry;
 }
@@ -50,7 +62,11 @@ const std::vector<Implementation>& implementations() {
 const Implementation& find_implementation(const std::string& name) {
   for (const Implementation& i : implementations())
     if (name == i.name) return i;
-  throw InvalidSetting("implementation", "must be reference or optimized (got " + quote_input(name) + ")");
+  std::string names;
+  const std::vector<Implementation>& all = implementations();
+  for (std::size_t k = 0; k < all.size(); ++k)
+    names += std::string(k == 0 ? "" : k + 1 == all.size() ? " or " : ", ") + all[k].name;
+  throw InvalidSetting("implementation", "must be " + names + " (got " + quote_input(name) + ")");
 }
 
 EpisodeSummary summarize_episode(const EpisodeResult& e) {

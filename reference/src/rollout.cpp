@@ -28,23 +28,59 @@ Sampler make_sampler(const System& system, const SamplerSettings& s) {
   return sampler;
 }
 
+SampleRollout start_rollout(const System& system, int N, const Vector& x0) {
+  SampleRollout r;
+  r.states.resize(system.state_dim(), N + 1);
+  r.noise.resize(system.diffusion_dim(), N);
+  r.perturbation.resize(system.control_dim(), N);
+  r.jumps.assign(N, 0);
+  r.marks.resize(system.jump_dim(), N);
+  r.states.col(0) = x0;
+  return r;
+}
+
+void end_diverged_rollout(SampleRollout& r, int i) {
+  // Reported, never averaged; the rest of the record is NaN too (x_i itself stays recorded).
+  const Eigen::Index N = r.noise.cols();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.states.rightCols(N - i).setConstant(nan);
+  r.noise.rightCols(N - i).setConstant(nan);
+  r.perturbation.rightCols(N - i).setConstant(nan);
+  r.marks.rightCols(N - i).setConstant(nan);
+  r.state_cost = r.importance_cost = nan;
+}
+
+// Algorithm 1's body of "for i", the sums of Eq. (34) with q̃ of Eq. (35)
+void record_step(SampleRollout& r, const Sampler& sampler, int i, const Vector& u, const StepNoise& noise,
+                 const NoiseChannels& channels, const ImportanceMetric& metric, double q_x) {
+  const SamplerSettings& s = sampler.settings;
+  const ImportanceParameters parameters{s.lambda, s.exploration, s.dt};
+  // Errata E13: Algorithm 1 puts the jump into the likelihood terms; Section III does not.
+  const Vector eta = s.importance_noise == ImportanceNoise::combined
+                         ? combined_noise(channels, noise, s.dt, s.jump_scaling)
+                         : noise.diffusion;
+  r.state_cost += q_x * s.dt;
+  r.importance_cost += importance_sampled_step_cost(q_x, u, eta, metric, sampler.sigma_d_inverse,
+                                                    parameters) * s.dt;
+  r.noise.col(i) = eta;
+  r.perturbation.col(i) = control_perturbation(metric, eta, s.dt);
+  r.jumps[i] = noise.jump;
+  r.marks.col(i) = noise.mark;
+}
+
+void add_terminal_cost(SampleRollout& r, double phi) {
+  r.state_cost += phi;
+  r.importance_cost += phi;
+}
+
 // Algorithm 1, "for i = 0 to N − 1" for one sample m, with S̃ as in Eq. (34)
 SampleRollout sample_rollout(const System& system, const Sampler& sampler, const Vector& x0,
                              const ControlSequence& controls, std::uint64_t iteration,
                              std::uint64_t sample) {
   const SamplerSettings& s = sampler.settings;
-  const Eigen::Index n = system.state_dim(), m = system.control_dim();
-  const Eigen::Index p = system.diffusion_dim(), q = system.jump_dim();
   const int N = s.horizon;
-  const ImportanceParameters parameters{s.lambda, s.exploration, s.dt};
 
-  SampleRollout r;
-  r.states.resize(n, N + 1);
-  r.noise.resize(p, N);
-  r.perturbation.resize(m, N);
-  r.jumps.assign(N, 0);
-  r.marks.resize(q, N);
-  r.states.col(0) = x0;
+  SampleRollout r = start_rollout(system, N, x0);
   Vector x = x0;
   // K, J and 𝒢, ℬ at x_j (errata E5); computed once when they do not depend on the state.
   const bool constant = system.noise_channels_constant();
@@ -52,14 +88,7 @@ SampleRollout sample_rollout(const System& system, const Sampler& sampler, const
   ImportanceMetric metric = importance_metric(channels.control, sampler.sigma_d_inverse);
   for (int i = 0; i < N; ++i) {
     if (!x.allFinite()) {
-      // A diverged rollout: its costs are NaN, so importance_weights gives it weight 0 and
-      // counts it (reported, never averaged); the rest of its record is NaN too.
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      r.states.rightCols(N - i).setConstant(nan);
-      r.noise.rightCols(N - i).setConstant(nan);
-      r.perturbation.rightCols(N - i).setConstant(nan);
-      r.marks.rightCols(N - i).setConstant(nan);
-      r.state_cost = r.importance_cost = nan;
+      end_diverged_rollout(r, i);
       return r;
     }
     const StepNoise noise = draw_step_noise(sampler.noise, iteration, sample, i);
@@ -68,24 +97,11 @@ SampleRollout sample_rollout(const System& system, const Sampler& sampler, const
       metric = importance_metric(channels.control, sampler.sigma_d_inverse);
     }
     const Vector u = controls.col(i);
-    // Errata E13: Algorithm 1 puts the jump into the likelihood terms; Section III does not.
-    const Vector eta = s.importance_noise == ImportanceNoise::combined
-                           ? combined_noise(channels, noise, s.dt, s.jump_scaling)
-                           : noise.diffusion;
-    const double q_x = system.state_cost(x);
-    r.state_cost += q_x * s.dt;
-    r.importance_cost += importance_sampled_step_cost(q_x, u, eta, metric, sampler.sigma_d_inverse,
-                                                      parameters) * s.dt;
-    r.noise.col(i) = eta;
-    r.perturbation.col(i) = control_perturbation(metric, eta, s.dt);
-    r.jumps[i] = noise.jump;
-    r.marks.col(i) = noise.mark;
+    record_step(r, sampler, i, u, noise, channels, metric, system.state_cost(x));
     x = euler_maruyama_jump_step(system, x, u, noise, s.dt, s.jump_scaling);
     r.states.col(i + 1) = x;
   }
-  const double phi = system.terminal_cost(x);
-  r.state_cost += phi;
-  r.importance_cost += phi;
+  add_terminal_cost(r, system.terminal_cost(x));
   return r;
 }
 

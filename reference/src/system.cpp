@@ -4,10 +4,14 @@
 
 namespace mppi_jump {
 
-NoiseChannels System::noise_channels(const Vector& x) const {
+NoiseChannels noise_channels_of(const Matrix& G, const Matrix& B, const Matrix& H) {
   // K = B⁺G, J = B⁺H by a rank-revealing factorisation of B (docs/errata.md E1).
-  const Eigen::CompleteOrthogonalDecomposition<Matrix> b(diffusion_matrix(x));
-  return {b.solve(control_matrix(x)), b.solve(jump_matrix(x))};
+  const Eigen::CompleteOrthogonalDecomposition<Matrix> b(B);
+  return {b.solve(G), b.solve(H)};
+}
+
+NoiseChannels System::noise_channels(const Vector& x) const {
+  return noise_channels_of(control_matrix(x), diffusion_matrix(x), jump_matrix(x));
 }
 
 Vector System::control_lower() const {

@@ -55,3 +55,9 @@ add_executable(controller_tests test_controller.cpp)
 target_link_libraries(controller_tests PRIVATE mppi_jump::engine GTest::gtest_main)
 target_include_directories(controller_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)
 gtest_discover_tests(controller_tests PROPERTIES LABELS unit)
+
+# The lockstep rollouts (issue 20's batched systems): on C++ systems the reference's bits, a
+# batched system called once per step.
+add_executable(lockstep_tests test_lockstep.cpp)
+target_link_libraries(lockstep_tests PRIVATE mppi_jump::reference GTest::gtest_main)
+gtest_discover_tests(lockstep_tests PROPERTIES LABELS unit)

@@ -117,16 +117,18 @@ TEST(SettingsTable, TheFuzzDictionaryHoldsEveryKeyAndChoice) {
   }
 }
 
-TEST(Implementations, TheRegistryHoldsReferenceThenOptimized) {
-  ASSERT_EQ(implementations().size(), 2u);
+TEST(Implementations, TheRegistryHoldsReferenceOptimizedThenLockstep) {
+  ASSERT_EQ(implementations().size(), 3u);
   EXPECT_STREQ(implementations()[0].name, "reference");
   EXPECT_STREQ(implementations()[1].name, "optimized");
+  EXPECT_STREQ(implementations()[2].name, "lockstep");
   EXPECT_EQ(&find_implementation("optimized"), &implementations()[1]);
+  EXPECT_EQ(&find_implementation("lockstep"), &implementations()[2]);
   try {
     find_implementation("fast");
     FAIL();
   } catch (const InvalidSetting& e) {
-    EXPECT_EQ(std::string(e.what()), "invalid implementation: must be reference or optimized (got 'fast')");
+    EXPECT_EQ(std::string(e.what()), "invalid implementation: must be reference, optimized or lockstep (got 'fast')");
   }
 }
 

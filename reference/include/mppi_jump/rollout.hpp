@@ -65,6 +65,23 @@ SampleRollout sample_rollout(const System& system, const Sampler& sampler, const
                              const ControlSequence& controls, std::uint64_t iteration,
                              std::uint64_t sample);
 
+/// A rollout's record before its first step: x_0 = x0, the other arrays sized for N steps.
+SampleRollout start_rollout(const System& system, int horizon, const Vector& x0);
+
+/// A rollout whose state x_i is not finite ends at step i: its costs are NaN (so that
+/// importance_weights gives it weight 0 and counts it) and so is the rest of its record.
+void end_diverged_rollout(SampleRollout& rollout, int step);
+
+/// Step i of a rollout's record, from x_i's q(x_i), its K, J (`channels`) and 𝒢, ℬ (`metric`),
+/// the step's noise and control u_i: η (combined or Brownian, errata E13), S += q Δt,
+/// S̃ += q̃ Δt (Eq. 34, 35: the control cost, the cross term λ uᵀℬη/√Δt and the exploration
+/// term), δu = 𝒢⁻¹ℬη/√Δt, I_i and ε_J. The per-sample and the lockstep rollouts both call it.
+void record_step(SampleRollout& rollout, const Sampler& sampler, int step, const Vector& u, const StepNoise& noise,
+                 const NoiseChannels& channels, const ImportanceMetric& metric, double state_cost);
+
+/// S and S̃ of a rollout that reached x_N: both += φ(x_N) (Eq. 34).
+void add_terminal_cost(SampleRollout& rollout, double terminal_cost);
+
 /// All M rollouts of iteration k, in sample order.
 std::vector<SampleRollout> sample_rollouts(const System& system, const Sampler& sampler,
                                            const Vector& x0, const ControlSequence& controls,

@@ -61,6 +61,10 @@ struct NoiseChannels {
   Matrix jump;     ///< J = B⁺ H
 };
 
+/// K = B⁺G and J = B⁺H from B, G and H evaluated at one state (what System::noise_channels
+/// computes by default; the lockstep rollouts call it on a batch's matrices).
+NoiseChannels noise_channels_of(const Matrix& G, const Matrix& B, const Matrix& H);
+
 /// What a closed-loop episode achieved, judged by the system's own task (Section VI).
 struct TaskOutcome {
   bool success = false;

@@ -15,12 +15,13 @@
 namespace mppi_jump::engine {
 
 // --- The implementation registry --------------------------------------------------------------
-// reference/ and optimized/ behind one table, as BLIS keeps one context for its reference and
+// reference/, optimized/ and the lockstep rollouts (reference/include/mppi_jump/lockstep.hpp)
+// behind one table, as BLIS keeps one context for its reference and
 // optimized kernels: the program, the Python module, reproduce, bench and the cross-check tests
 // choose by name here. They give the same numbers bit for bit (tests/crosscheck), so the choice
 // is not part of the settings that results and checkpoints are keyed by.
 struct Implementation {
-  const char* name;         // "reference", "optimized"
+  const char* name;         // "reference", "optimized", "lockstep"
   const char* description;  // one line, for help texts
   EpisodeResult (*run_episode)(const System&, const MpcSettings&, const ProgressCallback&,
                                const EpisodeCheckpoint*, const CheckpointCallback&);
@@ -35,7 +36,7 @@ struct Implementation {
 };
 // Every registered implementation, the reference first.
 const std::vector<Implementation>& implementations();
-// The one called `name`, or InvalidSetting("implementation", "must be reference or optimized ...").
+// The one called `name`, or InvalidSetting("implementation", "must be reference, optimized or lockstep ...").
 const Implementation& find_implementation(const std::string& name);
 
 // --- What an episode achieved ------------------------------------------------------------------
