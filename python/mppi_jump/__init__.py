@@ -16,16 +16,26 @@ Errors are raised as ``mppi_jump.InvalidSetting`` (a ValueError; the program's e
 ``mppi_jump.NumericalError`` (an ArithmeticError; the program's exit 1), with the program's
 messages.
 
-Your own system: subclass ``mppi_jump.System`` (call ``super().__init__()``) and define its
-methods (see ``help(mppi_jump.System)``); pass it as ``system=``. Its functions are Python
-callables, so it is slow (every call enters Python and holds the GIL): for prototyping. A
-linear system with constant matrices is ``mppi_jump.LinearSystem`` (C++, fast).
+Your own system, two ways; pass it as ``system=`` to run, update, compare, sample, Controller:
+
+- ``mppi_jump.BatchedSystem(state_dim=n, control_dim=m, drift=f, control_matrix=G,
+  state_cost=q, initial_state=x0, ...)``: numpy functions over all samples at once
+  (``f(x[M, n]) -> [M, n]``, ``q(x[M, n]) -> [M]``, G one (n, m) or (M, n, m)), as
+  pytorch_mppi's dynamics; the "lockstep" implementation (the default for it) calls each once
+  per time step for all M samples. See ``help(mppi_jump.BatchedSystem)``.
+- subclass ``mppi_jump.System`` (call ``super().__init__()``) and define its methods (see
+  ``help(mppi_jump.System)``): every function is called once per sample and step, so it is slow
+  (every call enters Python and holds the GIL): for prototyping.
+
+A linear system with constant matrices is ``mppi_jump.LinearSystem`` (C++, fast).
+docs/performance.md measures the three against each other.
 """
 import json as _json
 
 import numpy as _np
 
 from ._core import (  # noqa: F401  (re-exported)
+    BatchedSystem,
     CartPole,
     InvalidSetting,
     LinearSystem,
@@ -42,10 +52,17 @@ from . import _core
 __version__ = _core.provenance()["version"]
 
 __all__ = [
-    "CartPole", "Controller", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
+    "BatchedSystem", "CartPole", "Controller", "InvalidSetting", "LinearSystem", "NumericalError", "Quadrotor", "System",
     "compare", "default_settings", "implementations", "provenance", "run", "sample", "setting_keys", "update",
     "mcnemar_p_value", "wilson_interval",
 ]
+
+
+def _implementation(implementation, system):
+    """None: "lockstep" for a BatchedSystem (one call per step for all samples), else "optimized"."""
+    if implementation is None:
+        return "lockstep" if isinstance(system, BatchedSystem) else "optimized"
+    return implementation
 
 
 def _settings_text(settings):
@@ -86,12 +103,14 @@ class Controller:
     iteration counter that keys the sampling streams kept. Fed the true states of an episode it
     gives ``run``'s controls bit for bit. settings: the ``--config`` keys (``default_settings``);
     trial: whose sampler streams (as ``run(trial=)``); system: a shipped one by its settings'
-    "system", or your own ``System``. Bad input raises ``InvalidSetting`` and leaves the
-    controller usable.
+    "system", or your own ``System`` or ``BatchedSystem``; implementation: a name of
+    ``implementations()`` (default "lockstep" for a BatchedSystem, else "optimized"). Bad input
+    raises ``InvalidSetting`` and leaves the controller usable.
     """
 
-    def __init__(self, settings=None, *, system=None, trial=0, implementation="optimized"):
-        self._core = _core.Controller(_settings_text(settings), system, int(trial), implementation)
+    def __init__(self, settings=None, *, system=None, trial=0, implementation=None):
+        self._core = _core.Controller(_settings_text(settings), system, int(trial),
+                                      _implementation(implementation, system))
 
     def command(self, x):
         """u_0 for the observed state x (n numbers), and the warm start for the next call."""
@@ -135,7 +154,9 @@ def setting_keys():
 
 
 def implementations():
-    """The registered implementations ("reference", "optimized"): the same numbers bit for bit."""
+    """The registered implementations ("reference", "optimized", "lockstep"): the same numbers bit
+    for bit on the same system. "lockstep" steps all samples together: one call per step of a
+    BatchedSystem's functions (and per-sample calls, serially, for any other system)."""
     return _core.implementations()
 
 
@@ -144,7 +165,7 @@ def default_settings(system="cartpole"):
     return _core.default_settings(system)
 
 
-def update(settings=None, *, controls=None, iteration=0, system=None, implementation="optimized"):
+def update(settings=None, *, controls=None, iteration=0, system=None, implementation=None):
     """One iteration of Algorithm 1 from the initial state (``mppi-jump update --trace``).
 
     controls: the nominal sequence, shape (horizon, m); default u_init repeated.
@@ -152,22 +173,25 @@ def update(settings=None, *, controls=None, iteration=0, system=None, implementa
     diagnostics (nonfinite_costs, infinite_costs, min_cost, effective_sample_size,
     free_energy_estimate), and per sample: weights, state_cost, importance_cost (M,),
     jumps (M, N), noise (M, N, p), marks (M, N, q), perturbation (M, N, m).
+    implementation (here and in run, compare): a name of ``implementations()``; default
+    "lockstep" for a BatchedSystem, else "optimized".
     """
     if controls is not None:
         controls = _np.asarray(controls, dtype=float)
         if controls.ndim == 1:
             controls = controls.reshape(-1, 1)
-    return _core.update(_settings_text(settings), system, controls, int(iteration), implementation)
+    return _core.update(_settings_text(settings), system, controls, int(iteration),
+                        _implementation(implementation, system))
 
 
-def run(settings=None, *, trial=0, system=None, implementation="optimized"):
+def run(settings=None, *, trial=0, system=None, implementation=None):
     """A closed-loop episode of Algorithm 1 (``mppi-jump run``); trial t has its own noise.
 
     Returns success, outcome, aborted, running_cost, states (T+1, n), controls (T, m),
     true_diffusion (T, p), true_jumps (T,), true_marks (T, q), the effective sample size of
     every iteration, and the settings.
     """
-    return _core.run(_settings_text(settings), system, int(trial), implementation)
+    return _core.run(_settings_text(settings), system, int(trial), _implementation(implementation, system))
 
 
 def sample(settings=None, *, iteration=0, stream="sampling", system=None):
@@ -177,9 +201,9 @@ def sample(settings=None, *, iteration=0, stream="sampling", system=None):
     return _core.sample(_settings_text(settings), system, int(iteration), stream)
 
 
-def compare(settings=None, *, trials=1, system=None, implementation="optimized"):
+def compare(settings=None, *, trials=1, system=None, implementation=None):
     """New (jump-aware) against old (Gaussian-only) MPPI on the same disturbances, trial by
     trial (``mppi-jump compare --json``): successes, 95 % Wilson intervals, mean running cost,
     the exact McNemar p-value of the paired trials, and every episode."""
     # The engine's compare (mppi_jump::engine::compare_controllers), as the program's.
-    return _core.compare(_settings_text(settings), system, int(trials), implementation)
+    return _core.compare(_settings_text(settings), system, int(trials), _implementation(implementation, system))

@@ -6,6 +6,11 @@ add_test(NAME python.module
          COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_module.py)
 set_tests_properties(python.module PROPERTIES LABELS python TIMEOUT 600
   ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR};MPPI_JUMP_BIN=$<TARGET_FILE:mppi-jump>")
+# Batched Python systems (issue 20): mppi_jump.BatchedSystem and the lockstep implementation.
+add_test(NAME python.batched
+         COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_batched.py)
+set_tests_properties(python.batched PROPERTIES LABELS python TIMEOUT 600
+  ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR}")
 # examples/python/pendulum.py runs (a user's numpy system in a loop of its own, both samplers).
 add_test(NAME python.example_pendulum
          COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/pendulum.py --steps 60)

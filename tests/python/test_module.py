@@ -53,7 +53,7 @@ def assert_exact(name, ours, theirs):
         f"{np.max(np.abs(ours.astype(float) - theirs.astype(float)))})"
 
 
-@pytest.mark.parametrize("implementation", ["reference", "optimized"])
+@pytest.mark.parametrize("implementation", ["reference", "optimized", "lockstep"])
 @pytest.mark.parametrize("law", ["is", "sg"])
 @pytest.mark.parametrize("controller", ["new", "old"])
 @pytest.mark.parametrize("base", [CARTPOLE, QUADROTOR], ids=["cartpole", "quadrotor"])
@@ -325,7 +325,7 @@ def test_weight_collapse_script_replays_the_recorded_trial(tmp_path):
 
 # --- mppi_jump.Controller (issue 20): a loop of the user's own -------------------------------
 
-@pytest.mark.parametrize("implementation", ["reference", "optimized"])
+@pytest.mark.parametrize("implementation", ["reference", "optimized", "lockstep"])
 @pytest.mark.parametrize("controller,law", [("new", "is"), ("old", "is"), ("new", "sg"), ("old", "sg")])
 def test_controller_fed_the_true_states_commands_runs_controls(implementation, controller, law):
     settings = CARTPOLE | {"controller": controller, "law": law}
