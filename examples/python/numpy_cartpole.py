@@ -99,3 +99,29 @@ class PerSample(mj.System):
     def control_upper(self): return np.array([FORCE_LIMIT])
     def default_initial_state(self): return np.zeros(4)
     def evaluate_task(self, states, dt): return evaluate_task(states, dt)
+
+
+class PerSampleScalar(PerSample):
+    """The same cart pole per sample in plain Python floats (math.sin, no numpy but the returned
+    arrays): the fastest a per-sample Python system usually gets (the bench's second row)."""
+
+    def name(self): return "python cartpole, per sample, scalar"
+
+    def drift(self, x):
+        s, c, w = math.sin(x[2]), math.cos(x[2]), x[3]
+        d = CART_MASS + POLE_MASS * s * s
+        return np.array([x[1], POLE_MASS * s * (POLE_LENGTH * w * w + GRAVITY * c) / d, w,
+                         (-POLE_MASS * POLE_LENGTH * w * w * c * s - (CART_MASS + POLE_MASS) * GRAVITY * s) /
+                         (POLE_LENGTH * d)])
+
+    def control_matrix(self, x):
+        s, c = math.sin(x[2]), math.cos(x[2])
+        d = CART_MASS + POLE_MASS * s * s
+        return np.array([[0.0], [1.0 / d], [0.0], [-c / (POLE_LENGTH * d)]])
+
+    def state_cost(self, x):
+        up = 1.0 + math.cos(x[2])
+        return (W_POSITION * x[0] * x[0] + W_VELOCITY * x[1] * x[1] + W_ANGLE * up * up +
+                W_ANGULAR_VELOCITY * x[3] * x[3])
+
+    def terminal_cost(self, x): return TERMINAL_WEIGHT * self.state_cost(x)

@@ -9,9 +9,13 @@ The world is this script's own: Euler steps with its own random numbers (numpy),
 probability nu*dt per step whose mark moves the torque channel (jump_scaling "algorithm1").
 The controller only sees the state.
 
-    PYTHONPATH=build/python python3 examples/python/pendulum.py [--steps 150]
-A Python System is slow (every call enters Python): about 10 s on 2 cores. Exit 0 when it
-ran, whatever the controllers achieved (that is the result it prints, not an error).
+    PYTHONPATH=build/python python3 examples/python/pendulum.py [--steps 150] [--batched]
+A per-sample Python System is slow (every call enters Python, once per sample and step): about
+10 s on 2 cores. With --batched the same pendulum is a mppi_jump.BatchedSystem, its numpy
+functions called once per step for all samples (the "lockstep" implementation): the same
+numbers up to the last bits (numpy's vectorised sin on a row vs math.sin), several times faster
+(docs/performance.md). Exit 0 when it ran, whatever the controllers achieved (that is the result
+it prints, not an error).
 """
 import argparse
 import math
@@ -55,6 +59,25 @@ class Pendulum(mj.System):
         return (True, "")  # this script judges the task itself (below)
 
 
+# The same pendulum, batched: every function gets the states of all samples, x of shape (M, 2).
+def batched_drift(x):
+    return np.stack([x[:, 1], -GRAVITY_OVER_LENGTH * np.sin(x[:, 0]) - DAMPING * x[:, 1]], axis=1)
+
+
+def batched_state_cost(x):
+    up = 1.0 - np.cos(x[:, 0] - math.pi)
+    return 200.0 * up * up + 0.1 * x[:, 1] * x[:, 1]
+
+
+def batched_pendulum():
+    return mj.BatchedSystem(
+        state_dim=2, control_dim=1, name="pendulum (batched)",
+        drift=batched_drift,
+        control_matrix=lambda x: np.array([[0.0], [1.0 / INERTIA]]),  # one G for every sample; B = H = G
+        state_cost=batched_state_cost,
+        initial_state=[math.pi - 0.4, 0.0], control_lower=[-TORQUE_LIMIT], control_upper=[TORQUE_LIMIT])
+
+
 def upright_error(theta):
     return abs(math.remainder(theta - math.pi, 2 * math.pi))
 
@@ -63,6 +86,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=100, help="control steps (dt 0.02 s)")
     p.add_argument("--seed", type=int, default=3, help="the world's random numbers")
+    p.add_argument("--batched", action="store_true",
+                   help="the pendulum as a mppi_jump.BatchedSystem (numpy over all samples, one call per step)")
     a = p.parse_args()
     settings = {"samples": 64, "horizon": 40, "dt": 0.02, "lambda": 0.5, "sigma_d": 1.0,
                 "nu": 2.0, "sigma_j": 4.0, "seed": 11, "steps": a.steps, "initial_state": [math.pi - 0.4, 0.0]}
@@ -72,11 +97,13 @@ def main():
     brownian = rng.normal(0.0, math.sqrt(settings["sigma_d"]), a.steps)
     jumps = rng.random(a.steps) < nu * dt
     marks = rng.normal(0.0, math.sqrt(settings["sigma_j"]), a.steps)
-    system = Pendulum()
+    system = batched_pendulum() if a.batched else Pendulum()
     for sampler in ("new", "old"):
-        # reference: a Python System is called serially (optimized would run its samples on
-        # threads that wait for the GIL in turn).
-        ctrl = mj.Controller(settings | {"controller": sampler}, system=system, implementation="reference")
+        # A BatchedSystem runs on "lockstep" (its default): all samples stepped together, one call
+        # per step. A per-sample System on "reference": called serially (optimized would run its
+        # samples on threads that wait for the GIL in turn).
+        ctrl = mj.Controller(settings | {"controller": sampler}, system=system,
+                             implementation=None if a.batched else "reference")
         x = np.array(settings["initial_state"])
         worst_late = 0.0
         for t in range(a.steps):

@@ -17,3 +17,15 @@ add_test(NAME python.example_pendulum
 set_tests_properties(python.example_pendulum PROPERTIES LABELS python TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR}"
   PASS_REGULAR_EXPRESSION "new \\(jump-aware\\): (success|failure).*\nold \\(Gaussian-only\\): (success|failure)")
+# The same pendulum as a mppi_jump.BatchedSystem (numpy over all samples, lockstep).
+add_test(NAME python.example_pendulum_batched
+         COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/pendulum.py --steps 60 --batched)
+set_tests_properties(python.example_pendulum_batched PROPERTIES LABELS python TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR}"
+  PASS_REGULAR_EXPRESSION "new \\(jump-aware\\): (success|failure).*\nold \\(Gaussian-only\\): (success|failure)")
+# bench/python_systems.py runs (a smoke run; the numbers in docs/performance.md are a full run's).
+add_test(NAME python.bench_python_systems
+         COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_systems.py --quick)
+set_tests_properties(python.bench_python_systems PROPERTIES LABELS python TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${MPPI_JUMP_PYTHON_DIR}"
+  PASS_REGULAR_EXPRESSION "batched numpy +lockstep")
