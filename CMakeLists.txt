@@ -17,6 +17,7 @@ find_package(Boost 1.74 REQUIRED)           # header-only parts: Boost.Math (pro
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 include(GNUInstallDirs)
+include(cmake/mppi_jump-library.cmake)
 # The libraries are static by default; position-independent so that a shared object (the
 # Python module, a user's plugin) can link them. It changes no floating-point operation.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)

@@ -2,7 +2,7 @@
 # system registry and defaults, trial seeding, the implementation registry, the operations
 # (episode, simulate, noise streams, one update), file formats, statistics and provenance.
 # Installed with the package; app/, python/, fuzz/ and bench/ link it (docs/architecture.md).
-add_library(mppi_jump_engine
+mppi_jump_add_library(engine SOURCES
   src/settings.cpp
   src/readers.cpp
   src/files.cpp
@@ -14,13 +14,8 @@ add_library(mppi_jump_engine
   src/records.cpp
   src/controller.cpp
 )
-add_library(mppi_jump::engine ALIAS mppi_jump_engine)
-set_target_properties(mppi_jump_engine PROPERTIES EXPORT_NAME engine)
-target_include_directories(mppi_jump_engine PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mppi_jump_engine PUBLIC mppi_jump::reference mppi_jump::optimized nlohmann_json::nlohmann_json
                       PRIVATE $<BUILD_INTERFACE:Boost::headers>)
-target_compile_options(mppi_jump_engine PRIVATE -Wall -Wextra)
 
 # What provenance reports as the build's flags.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)

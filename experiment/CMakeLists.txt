@@ -1,7 +1,7 @@
 # Experiments (mppi_jump::experiment): experiment files, success rules, trials, the results
 # folder, schedule and shards, calibration, the report and merge (`mppi-jump reproduce`, and the
 # Python module's reproduce helpers). Built on the engine; installed with the package.
-add_library(mppi_jump_experiment
+mppi_jump_add_library(experiment SOURCES
   src/success_rules.cpp
   src/json_fields.cpp
   src/experiment_file.cpp
@@ -18,12 +18,7 @@ add_library(mppi_jump_experiment
   src/merge.cpp
   src/reproduce.cpp
 )
-add_library(mppi_jump::experiment ALIAS mppi_jump_experiment)
-set_target_properties(mppi_jump_experiment PROPERTIES EXPORT_NAME experiment)
-target_include_directories(mppi_jump_experiment PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mppi_jump_experiment PUBLIC mppi_jump::engine)
-target_compile_options(mppi_jump_experiment PRIVATE -Wall -Wextra)
 
 # The shipped experiments (experiments/*.json) compiled in, so the program carries its own.
 set(_experiments "#pragma once\n")

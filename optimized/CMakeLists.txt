@@ -1,18 +1,13 @@
 # optimized/: the reference API with batched SIMD kernels (one per instruction set, chosen at
 # run time) and OpenMP over blocks of samples; bit-identical results (tests/crosscheck).
-add_library(mppi_jump_optimized
+mppi_jump_add_library(optimized PEDANTIC SOURCES
   src/mpc.cpp
   src/dispatch.cpp
   src/kernel_sse2.cpp
   src/kernel_avx2.cpp
   src/kernel_avx512.cpp
 )
-add_library(mppi_jump::optimized ALIAS mppi_jump_optimized)
-set_target_properties(mppi_jump_optimized PROPERTIES EXPORT_NAME optimized)
-target_include_directories(mppi_jump_optimized PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mppi_jump_optimized PUBLIC mppi_jump::reference OpenMP::OpenMP_CXX PRIVATE mppi_jump_deps::sleef)
-target_compile_options(mppi_jump_optimized PRIVATE -Wall -Wextra -Wpedantic)
 # Only these two files are compiled for wider vector units; they include no Eigen and no
 # standard-library templates (include/mppi_jump/optimized/detail/kernel_api.hpp), so no inline code built for AVX can be
 # merged into the baseline. -Wpedantic is off there: GCC vector extensions. GCC 12 warns that
