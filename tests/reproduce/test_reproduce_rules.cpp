@@ -201,6 +201,21 @@ TEST(Experiments, BadFilesAreRefusedNamingTheField) {
   EXPECT_EQ(error_of(j), "");
 }
 
+// The committed reproduction (docs/reproduction/table{1,2}) is a run of the shipped experiment
+// or one the shipped experiment extends, so `reproduce all --out docs/reproduction` resumes or
+// grows it instead of refusing it.
+TEST(ResultsFolder, TheCommittedReproductionIsExtendedByTheShippedExperiments) {
+  for (const char* name : {"table1", "table2"}) {
+    const std::filesystem::path p =
+        std::filesystem::path(MPPI_JUMP_EXPERIMENTS_DIR) / ".." / "docs" / "reproduction" / name / "manifest.json";
+    std::ifstream in(p);
+    ASSERT_TRUE(in) << p;
+    const nlohmann::json committed = nlohmann::json::parse(in);
+    const nlohmann::json shipped = manifest_of(parse_experiment(shipped_experiment(name)), {});
+    EXPECT_TRUE(committed == shipped || extends_run(committed, shipped)) << name;
+  }
+}
+
 // A folder grows by controllers appended (a trial's noise does not depend on the list) and by a
 // new title, notes or baseline; any other change is another run.
 TEST(ResultsFolder, ExtendsARunOnlyByWhatNoRecordDependsOn) {
