@@ -111,7 +111,8 @@ const std::vector<SettingField>& setting_fields() {
       {"sigma_j", G::model, &Config::sigma_j,
        "Σ_J, covariance of the jump marks: a number (times I) or a comma list (diagonal)", {}},
       {"jump_scaling", G::model, &Config::jump_scaling,
-       "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2)", {"algorithm1", "sde"}},
+       "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2) | dt (x += H ε_J Δt)",
+       {"algorithm1", "sde", "dt"}},
       {"seed", G::model, &Config::seed, "seed of every noise stream (a non-negative integer)", {}},
       {"initial_state", G::model, &Config::initial_state, "comma list of the n initial states (default: the task's)", {}},
       {"controller", G::controller, &Config::controller, "new (jump-aware sampling) | old (Gaussian-only sampling)",
@@ -233,7 +234,8 @@ UpdateLaw parse_law(const std::string& text) {
 JumpScaling parse_jump_scaling(const std::string& text) {
   if (text == "algorithm1") return JumpScaling::algorithm1;
   if (text == "sde") return JumpScaling::sde;
-  throw InvalidSetting("jump_scaling", "must be algorithm1 or sde (got " + quote_input(text) + ")");
+  if (text == "dt") return JumpScaling::dt;
+  throw InvalidSetting("jump_scaling", "must be algorithm1, sde or dt (got " + quote_input(text) + ")");
 }
 
 ImportanceNoise parse_importance_noise(const std::string& text) {

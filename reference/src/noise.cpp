@@ -11,7 +11,12 @@
 namespace mppi_jump {
 
 double jump_scale(JumpScaling scaling, double dt) {
-  return scaling == JumpScaling::algorithm1 ? std::sqrt(dt) : 1.0;
+  switch (scaling) {
+    case JumpScaling::algorithm1: return std::sqrt(dt);
+    case JumpScaling::sde: return 1.0;
+    case JumpScaling::dt: return dt;
+  }
+  return std::sqrt(dt);  // not reached: every enumerator is handled above
 }
 
 Matrix covariance_cholesky(const Matrix& covariance) {

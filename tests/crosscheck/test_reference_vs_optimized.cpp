@@ -386,6 +386,13 @@ TEST_P(SameBitsAsTheReference, RolloutsAndUpdatesForEverySetting) {
     }
     {
       Case c = base;
+      c.name += ", combined noise, dt scaling (a reading of issue 19), c = 2";
+      c.settings.jump_scaling = JumpScaling::dt;
+      c.settings.exploration = 2.0;
+      expect_same_everything(implementation(), c);
+    }
+    {
+      Case c = base;
       c.name += ", combined noise, sde scaling, c = 0.6, full covariances";
       c.settings.jump_scaling = JumpScaling::sde;
       c.settings.exploration = 0.6;
@@ -530,7 +537,7 @@ RC_GTEST_PROP(SameBitsAsTheReferenceProperty, GeneratedSettingsOfEveryShippedSys
   s.sigma_d = full_covariance(system.diffusion_dim(), scale);
   s.sigma_j = full_covariance(system.jump_dim(), *rc::gen::element(0.0, 1.0, 10.0));
   s.jump_rate = *rc::gen::element(0.0, 1.0, 10.0);
-  s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde);
+  s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde, JumpScaling::dt);
   s.importance_noise = *rc::gen::element(ImportanceNoise::combined, ImportanceNoise::brownian);
   s.sample_jumps = *rc::gen::arbitrary<bool>();
   s.seed = *rc::gen::arbitrary<std::uint64_t>();

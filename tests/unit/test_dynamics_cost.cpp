@@ -42,9 +42,11 @@ TEST(EulerMaruyama, HandComputedStepWithAndWithoutJump) {
   expected << 1.0 - 1.0 * dt, -1.0 - 1.0 * dt + 2.0 * 0.3 * std::sqrt(dt);
   EXPECT_NEAR((euler_maruyama_jump_step(sys, x, u, step_noise(0.3, false, 0), dt, JumpScaling::algorithm1) - expected).norm(), 0, 1e-15);
   // A jump of mark 0.7 adds H·0.7·√Δt (Algorithm 1) or H·0.7 (Eq. 2).
-  Vector alg1 = expected, sde = expected;
+  Vector alg1 = expected, sde = expected, per_dt = expected;
   alg1[1] += 3.0 * 0.7 * std::sqrt(dt);
   sde[1] += 3.0 * 0.7;
+  per_dt[1] += 3.0 * 0.7 * dt;  // the `dt` reading: H·0.7·Δt
+  EXPECT_NEAR((euler_maruyama_jump_step(sys, x, u, step_noise(0.3, true, 0.7), dt, JumpScaling::dt) - per_dt).norm(), 0, 1e-15);
   EXPECT_NEAR((euler_maruyama_jump_step(sys, x, u, step_noise(0.3, true, 0.7), dt, JumpScaling::algorithm1) - alg1).norm(), 0, 1e-15);
   EXPECT_NEAR((euler_maruyama_jump_step(sys, x, u, step_noise(0.3, true, 0.7), dt, JumpScaling::sde) - sde).norm(), 0, 1e-15);
 }
@@ -56,7 +58,7 @@ TEST(CombinedNoise, IsAlgorithm1SumAndReproducesTheIncrement) {
   EXPECT_NEAR(ch.control(0, 0), 0.5, 1e-15);
   EXPECT_NEAR(ch.jump(0, 0), 1.5, 1e-15);
   const double dt = 0.01;
-  for (JumpScaling scaling : {JumpScaling::algorithm1, JumpScaling::sde}) {
+  for (JumpScaling scaling : {JumpScaling::algorithm1, JumpScaling::sde, JumpScaling::dt}) {
     const StepNoise n = step_noise(0.2, true, -0.9);
     const Vector eta = combined_noise(ch, n, dt, scaling);
     // B η √Δt is the whole noise increment (H ε_J lies in the range of B here).

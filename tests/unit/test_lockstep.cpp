@@ -55,7 +55,7 @@ ControlSequence wavy_controls(Eigen::Index m, int N) {
 TEST(Lockstep, CartPoleRolloutsAreTheReferencesBitForBit) {
   const CartPole system;
   for (const ImportanceNoise importance : {ImportanceNoise::combined, ImportanceNoise::brownian})
-    for (const JumpScaling scaling : {JumpScaling::algorithm1, JumpScaling::sde}) {
+    for (const JumpScaling scaling : {JumpScaling::algorithm1, JumpScaling::sde, JumpScaling::dt}) {
       SamplerSettings s;
       s.samples = 40;
       s.horizon = 30;

@@ -39,9 +39,10 @@ struct NoiseKey {
 enum class JumpScaling {
   algorithm1,  ///< x += H ε_J √Δt (Algorithm 1; the default)
   sde,         ///< x += H ε_J     (Eq. 2 with marks ε_J ~ N(0, Σ_J))
+  dt,          ///< x += H ε_J Δt  (a mark read as a rate over the step; a reading of issue 19)
 };
 
-/// The factor s in x += H ε_J s: √Δt for Algorithm 1, 1 for Eq. (2).
+/// The factor s in x += H ε_J s: √Δt for Algorithm 1, 1 for Eq. (2), Δt for the `dt` reading.
 double jump_scale(JumpScaling scaling, double dt);
 
 namespace reference {

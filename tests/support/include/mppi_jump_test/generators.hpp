@@ -107,7 +107,7 @@ inline rc::Gen<SamplerSettings> sampler_settings(const System& system, int max_s
     s.sigma_d = *spd(p, 1.0, 0.2);
     s.jump_rate = *uniform(0.0, 0.5) / s.dt;
     s.sigma_j = *spd(q, 1.5, 0.1);
-    s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde);
+    s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde, JumpScaling::dt);
     s.seed = *rc::gen::arbitrary<std::uint64_t>();
     return s;
   });
