@@ -4,10 +4,11 @@
 Each fault is a realistic one-line change to reference/src/mpc.cpp, engine/src/settings.cpp,
 engine/src/operations.cpp, engine/src/files.cpp, engine/src/statistics.cpp, experiment/src/ or
 optimized/src/mpc.cpp (the engine's files were app/'s config.cpp, main.cpp, output.cpp and
-statistics.cpp until issue 18 moved them), of the kind a refactor or the optimized rewrite could make. For each: apply it in a separate
-git worktree of HEAD, rebuild, run ctest (without the slowest tests: kill -9 resume, the
-package test, and reproduce.pipeline except for faults in experiment/), record the failing
-tests, restore. A fault no test catches, or one caught only by the Python re-derivations
+statistics.cpp until issue 18 moved them), of the kind a refactor or the optimized rewrite could
+make. For each: apply it in a separate git worktree of HEAD, rebuild, run ctest (without the
+slowest tests: kill -9 resume, the package test, and reproduce.pipeline except for faults in
+experiment/; nor mutation.faults_apply, which fails whenever a fault is planted), record the
+failing tests, restore. A fault no test catches, or one caught only by the Python re-derivations
 (crosscheck.*, python.*, reproduce.pipeline), is a gap: docs/testing.md §5 lists the results.
 
   python3 tests/mutation/wiring_faults.py                   # all faults, ~30 s each on 2 cores
@@ -82,6 +83,9 @@ M = [
 M = [m for m in M if m[2] is not None]
 
 SLOW = 'KilledRuns|package.install'
+# mutation.faults_apply runs --check on the planted tree, whose fault text is gone: it fails for
+# every fault and says nothing about the wiring, so the campaign neither runs nor counts it.
+NOT_A_CATCH = 'mutation.faults_apply'
 
 
 def python_test(name):
@@ -117,7 +121,7 @@ def plant(worktree, build, fault):
         b = run(['cmake', '--build', build, '-j2'], worktree)
         if b.returncode:
             return {'id': mid, 'what': what, 'error': 'does not build', 'log': (b.stdout + b.stderr)[-1500:]}
-        exclude = SLOW if path.startswith('experiment/') else SLOW + '|reproduce.pipeline'
+        exclude = SLOW + '|' + NOT_A_CATCH + ('' if path.startswith('experiment/') else '|reproduce.pipeline')
         r = run(['ctest', '--test-dir', build, '-j2', '-E', exclude, '--timeout', '900'], worktree)
         failed = [l.split(' - ', 1)[1].split(' (')[0].split('  #')[0].strip() for l in r.stdout.splitlines()
                   if ' - ' in l and any(k in l for k in ('(Failed)', '(Timeout)', 'SEGFAULT', '(Subprocess', 'Exception'))]
@@ -126,15 +130,29 @@ def plant(worktree, build, fault):
         open(f, 'w').write(text)
 
 
+def grouped(tests):
+    """A parametrised test's instances in one name: Suite.Test/{reference,optimized,lockstep}."""
+    heads = {}
+    for t in tests:
+        head, _, tail = t.rpartition('/') if '.' in t.rpartition('/')[0] else ('', '', t)
+        heads.setdefault(head, []).append(tail)
+    out = []
+    for head, tails in heads.items():
+        if not head: out += tails
+        else: out.append(f'{head}/{tails[0]}' if len(tails) == 1 else f"{head}/{{{','.join(tails)}}}")
+    return out
+
+
 def table(results):
     lines = ['| fault | what it breaks | C++ tests that fail | Python / script tests that fail |', '|---|---|---|---|']
     for r in results:
         if 'error' in r:
             lines.append(f"| `{r['id']}` | {r['what']} | ({r['error']}) | |")
             continue
-        cpp = [t for t in r['failed'] if not python_test(t)]
-        py = [t for t in r['failed'] if python_test(t)]
-        short = lambda ts: ', '.join(f'`{t}`' for t in ts) if ts else '**none**'
+        failed = [t for t in r['failed'] if t != NOT_A_CATCH]
+        cpp = [t for t in failed if not python_test(t)]
+        py = [t for t in failed if python_test(t)]
+        short = lambda ts: ', '.join(f'`{t}`' for t in grouped(ts)) if ts else '**none**'
         lines.append(f"| `{r['id']}` | {r['what']} | {short(cpp)} | {short(py)} |")
     return '\n'.join(lines) + '\n'
 
