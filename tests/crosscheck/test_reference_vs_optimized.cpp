@@ -488,8 +488,11 @@ TEST_P(SameBitsAsTheReference, EpisodesAreBitIdentical) {
   const Quadrotor quadrotor = unusual_quadrotor();
   const LinearSystem linear = general_linear_system();
   int episodes = 0;
-  for (const auto& [system, dt] : std::vector<std::pair<const System*, double>>{
+  for (const auto& entry : std::vector<std::pair<const System*, double>>{
            {&cartpole, 0.02}, {&quadrotor, 0.01}, {&linear, 0.05}}) {
+    // Not a structured binding: clang 14 (the TSan and fuzz stages) cannot capture one in a lambda.
+    const System* const system = entry.first;
+    const double dt = entry.second;
     MpcSettings s;
     s.sampler = settings_for(*system, 64, 30, dt);
     s.steps = 15;
