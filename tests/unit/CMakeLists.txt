@@ -12,6 +12,7 @@ gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 # A user's system with state-dependent noise channels (errata E5), through both implementations.
 add_executable(state_dependent_noise_tests test_state_dependent_noise.cpp)
 target_link_libraries(state_dependent_noise_tests PRIVATE mppi_jump::optimized GTest::gtest_main)
+target_include_directories(state_dependent_noise_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # state_dependent_oscillator.hpp
 gtest_discover_tests(state_dependent_noise_tests PROPERTIES LABELS unit)
 
 # The program's error paths, run as a user would run it.
@@ -60,4 +61,5 @@ gtest_discover_tests(controller_tests PROPERTIES LABELS unit)
 # batched system called once per step.
 add_executable(lockstep_tests test_lockstep.cpp)
 target_link_libraries(lockstep_tests PRIVATE mppi_jump::reference GTest::gtest_main)
+target_include_directories(lockstep_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # state_dependent_oscillator.hpp
 gtest_discover_tests(lockstep_tests PROPERTIES LABELS unit)

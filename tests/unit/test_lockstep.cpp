@@ -14,6 +14,7 @@
 #include "mppi_jump/mpc.hpp"
 #include "mppi_jump/rollout.hpp"
 #include "mppi_jump/validation.hpp"
+#include "mppi_jump_test/state_dependent_oscillator.hpp"
 
 using namespace mppi_jump;
 
@@ -106,28 +107,9 @@ TEST(Lockstep, CartPoleEpisodeIsTheReferencesBitForBit) {
 }
 
 // B(x) depends on x (errata E5): K = B⁺G and J = B⁺H per sample and step, through the System's
-// own noise_channels (PerSampleBatches::noise_channels_at).
-class StateDependentOscillator final : public System {
- public:
-  std::string name() const override { return "state-dependent oscillator"; }
-  Eigen::Index state_dim() const override { return 2; }
-  Eigen::Index control_dim() const override { return 1; }
-  Eigen::Index diffusion_dim() const override { return 2; }
-  Eigen::Index jump_dim() const override { return 1; }
-  Vector drift(const Vector& x) const override { return Vector{{x[1], -x[0] - 0.2 * x[1]}}; }
-  Matrix control_matrix(const Vector&) const override { return Matrix{{0.0}, {1.0}}; }
-  Matrix diffusion_matrix(const Vector& x) const override {
-    return Matrix{{1.0 + 0.5 * std::sin(x[0]), 0.0}, {0.3, 2.0 + std::cos(x[1])}};
-  }
-  Matrix jump_matrix(const Vector&) const override { return Matrix{{0.4}, {1.0}}; }
-  double state_cost(const Vector& x) const override { return x[0] * x[0] + 0.5 * x[1] * x[1]; }
-  double terminal_cost(const Vector& x) const override { return 3.0 * x[0] * x[0]; }
-  Vector default_initial_state() const override { return Vector{{0.8, -0.5}}; }
-  TaskOutcome evaluate_task(const Matrix&, double) const override { return {true, ""}; }
-};
-
+// own noise_channels (PerSampleBatches::noise_channels_at). φ = 3 x₀², so the terminal cost counts.
 TEST(Lockstep, StateDependentNoiseChannelsAreTheReferencesBitForBit) {
-  const StateDependentOscillator system;
+  const mppi_jump_test::StateDependentOscillator system(3.0);
   SamplerSettings s;
   s.samples = 16;
   s.horizon = 25;

@@ -11,31 +11,11 @@
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/rollout.hpp"
+#include "mppi_jump_test/state_dependent_oscillator.hpp"
 
 using namespace mppi_jump;
 
 namespace {
-
-// ẋ₀ = x₁, ẋ₁ = −x₀ − 0.2 x₁ + u;  B(x) = [[b₀, 0], [0.3, b₁]], b₀ = 1 + ½ sin x₀, b₁ = 2 + cos x₁;
-// H = (0.4, 1)ᵀ; q = x₀² + ½ x₁².
-class StateDependentOscillator final : public System {
- public:
-  std::string name() const override { return "state-dependent oscillator"; }
-  Eigen::Index state_dim() const override { return 2; }
-  Eigen::Index control_dim() const override { return 1; }
-  Eigen::Index diffusion_dim() const override { return 2; }
-  Eigen::Index jump_dim() const override { return 1; }
-  Vector drift(const Vector& x) const override { return Vector{{x[1], -x[0] - 0.2 * x[1]}}; }
-  Matrix control_matrix(const Vector&) const override { return Matrix{{0.0}, {1.0}}; }
-  Matrix diffusion_matrix(const Vector& x) const override {
-    return Matrix{{1.0 + 0.5 * std::sin(x[0]), 0.0}, {0.3, 2.0 + std::cos(x[1])}};
-  }
-  Matrix jump_matrix(const Vector&) const override { return Matrix{{0.4}, {1.0}}; }
-  double state_cost(const Vector& x) const override { return x[0] * x[0] + 0.5 * x[1] * x[1]; }
-  double terminal_cost(const Vector&) const override { return 0.0; }
-  Vector default_initial_state() const override { return Vector{{0.8, -0.5}}; }
-  TaskOutcome evaluate_task(const Matrix&, double) const override { return {true, ""}; }
-};
 
 struct Plain {
   std::vector<double> x0, x1, du;
@@ -105,7 +85,7 @@ ControlSequence nominal(int N) {
 }
 
 TEST(StateDependentNoise, RolloutMatchesTheClosedFormPerStep) {
-  const StateDependentOscillator system;
+  const mppi_jump_test::StateDependentOscillator system;
   const reference::Sampler sampler = reference::make_sampler(system, settings());
   const Vector x = system.default_initial_state();
   const ControlSequence U = nominal(settings().horizon);
@@ -132,7 +112,7 @@ TEST(StateDependentNoise, RolloutMatchesTheClosedFormPerStep) {
 }
 
 TEST(StateDependentNoise, UpdateIsTheWeightedMeanOfThePerSampleMap) {
-  const StateDependentOscillator system;
+  const mppi_jump_test::StateDependentOscillator system;
   const reference::Sampler sampler = reference::make_sampler(system, settings());
   const Vector x = system.default_initial_state();
   const ControlSequence U = nominal(settings().horizon);
@@ -160,7 +140,7 @@ TEST(StateDependentNoise, UpdateIsTheWeightedMeanOfThePerSampleMap) {
 }
 
 TEST(StateDependentNoise, ClosedLoopThroughBothImplementations) {
-  const StateDependentOscillator system;
+  const mppi_jump_test::StateDependentOscillator system;
   MpcSettings s;
   s.sampler = settings();
   s.sampler.samples = 32;
