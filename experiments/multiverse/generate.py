@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Writes the multiverse's experiment files (docs/reproduction/preregistration.md §2) from
+experiments/table1.json, so that every reading differs from the shipped Table I in exactly the
+settings its row of the pre-registration names. Run from the repository root; the files are
+committed, and tests/reproduction/test_multiverse_files.py checks they are what this writes.
+
+    python3 experiments/multiverse/generate.py          # (re)write the files
+    python3 experiments/multiverse/generate.py --check  # exit 1 if a committed file differs
+"""
+import json
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+HERE = ROOT / "experiments" / "multiverse"
+
+# Reading index (the seed offset of preregistration.md §2, fixed in its amendment 1):
+# R0 is the shipped table and is not rerun.
+READINGS = [
+    # (id, index, what changes from R0, settings for every controller, re-chosen λ?)
+    ("R1", 1, "importance noise brownian (Section III) for every controller",
+     {"importance_noise": "brownian"}, False),
+    ("R2a", 2, "exploration c = 2 (the sampler's covariance 2 Σ_D; q̃'s ½λ(1 − c⁻¹)ηᵀΣ_D⁻¹η/Δt term charges large noise)",
+     {"exploration": 2.0}, False),
+    ("R2b", 3, "exploration c = 5", {"exploration": 5.0}, False),
+    ("R3a", 4, "Σ_D × ¼ (0.025, sampler and world), N and λ re-chosen by the shipped calibration rule",
+     {"sigma_d": 0.025}, True),
+    ("R3b", 5, "Σ_D × 4 (0.4, sampler and world), N and λ re-chosen by the shipped calibration rule",
+     {"sigma_d": 0.4}, True),
+    ("R4", 6, "jump scaling sde (x += H ε_J, Eq. 2) in the world and the sampler",
+     {"jump_scaling": "sde"}, False),
+]
+
+CONTROLLERS = [
+    {"name": "new", "settings": {"controller": "new", "law": "is"}},
+    {"name": "old", "settings": {"controller": "old", "law": "is"}},
+    {"name": "new-sg", "settings": {"controller": "new", "law": "sg"}, "baseline": "old-sg"},
+    {"name": "old-sg", "settings": {"controller": "old", "law": "sg"}},
+]
+
+FIXED_RULE = ("R0's calibrated horizon and temperature (N = 50, λ = 2, Table I's shipped choice), "
+              "fixed: this reading does not re-choose them. The calibration is one candidate on one "
+              "trial, a formality the experiment file requires; it cannot change the choice.")
+
+
+def reading(table1, rid, index, what, settings, rechoose, stage):
+    screening = stage == "screening"
+    e = {
+        "name": f"multiverse-table1-{rid.lower()}" + ("" if screening else "-confirmation"),
+        "title": f"Multiverse {rid} on Table I ({stage}): {what}",
+        "notes": ("Written by experiments/multiverse/generate.py from experiments/table1.json; "
+                  "docs/reproduction/preregistration.md §2 and its amendment 1. "
+                  + ("Screening: 25 trials per row and controller, seed 20171001 + index."
+                     if screening else
+                     "Confirmation: 100 trials per row and controller on fresh seeds, 20172001 + index.")),
+        "system": table1["system"],
+        "settings": dict(table1["settings"], **settings),
+        "trials": 25 if screening else 100,
+        "seed": (20171001 if screening else 20172001) + index,
+        "controllers": CONTROLLERS,
+        "success": table1["success"],
+        "rows": table1["rows"],
+        "figure1_row": -1,
+    }
+    cal = dict(table1["calibration"])
+    if not rechoose:
+        cal.update({"trials": 1, "candidates": [{"horizon": 50, "lambda": 2.0}], "rule": FIXED_RULE})
+    else:
+        cal["rule"] = "The shipped Table I rule, rerun in this reading's world: " + cal["rule"]
+    e["calibration"] = cal
+    return e
+
+
+def files():
+    table1 = json.loads((ROOT / "experiments" / "table1.json").read_text())
+    out = {}
+    for rid, index, what, settings, rechoose in READINGS:
+        for stage in ("screening", "confirmation"):
+            e = reading(table1, rid, index, what, settings, rechoose, stage)
+            out[HERE / f"table1-{rid}-{stage}.json"] = json.dumps(e, indent=2, ensure_ascii=False) + "\n"
+    return out
+
+
+def main():
+    check = "--check" in sys.argv[1:]
+    bad = 0
+    for path, text in files().items():
+        if check:
+            if not path.exists() or path.read_text() != text:
+                print(f"{path.relative_to(ROOT)} is not what generate.py writes", file=sys.stderr)
+                bad += 1
+        else:
+            path.write_text(text)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
