@@ -121,6 +121,18 @@ const std::vector<SettingField>& setting_fields() {
        {"is", "sg"}},
       {"importance_noise", G::controller, &Config::importance_noise,
        "combined (jumps in q̃ and δu, Algorithm 1, default) | brownian (ε only, Section III)", {"combined", "brownian"}},
+      {"cross_term", G::controller, &Config::cross_term,
+       "γ on q̃'s cross term γλ uᵀℬη/√Δt, in [0, 1] (1: Eq. 35, default; < 1: later MPPI papers' form, not this "
+       "paper's; 0 drops it)",
+       {}},
+      {"sampler_nu_factor", G::controller, &Config::sampler_nu_factor,
+       "the new controller samples jumps at rate this·ν (>= 0; default 1, the world's rate; otherwise S̃ carries "
+       "Eq. 12's γ^J)",
+       {}},
+      {"sampler_sigma_j_factor", G::controller, &Config::sampler_sigma_j_factor,
+       "the new controller samples marks of covariance this·Σ_J (> 0; default 1, the world's; otherwise S̃ carries "
+       "Eq. 12's γ^M)",
+       {}},
       {"samples", G::controller, &Config::samples, "M, sampled trajectories per iteration (>= 1)", {}},
       {"horizon", G::controller, &Config::horizon, "N, time steps in the horizon (>= 1)", {}},
       {"lambda", G::controller, &Config::lambda, "λ, temperature (> 0)", {}},
@@ -270,6 +282,21 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.sampler.sigma_d = c.sigma_d.resolve("sigma_d", system.diffusion_dim());
   s.sampler.sigma_j = c.sigma_j.resolve("sigma_j", system.jump_dim());
   s.sampler.jump_rate = c.nu;
+  s.sampler.cross_term_coefficient = c.cross_term;
+  // The sampler's own jump law (issue 19's R5): the weights then target the world's (Eq. 12).
+  require_nonnegative("sampler_nu_factor", c.sampler_nu_factor);
+  require_positive("sampler_sigma_j_factor", c.sampler_sigma_j_factor);
+  if (!(c.sampler_nu_factor * c.nu * c.dt < 1.0)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "the sampler's jump probability sampler_nu_factor·ν·Δt must be < 1 (got %.6g)",
+                  c.sampler_nu_factor * c.nu * c.dt);
+    throw InvalidSetting("sampler_nu_factor", text);
+  }
+  if (c.sampler_nu_factor != 1.0 || c.sampler_sigma_j_factor != 1.0) {
+    s.sampler.world_jump_law = JumpLaw{s.sampler.jump_rate, s.sampler.sigma_j};
+    s.sampler.jump_rate = c.sampler_nu_factor * c.nu;
+    s.sampler.sigma_j = c.sampler_sigma_j_factor * s.sampler.sigma_j;
+  }
   s.sampler.jump_scaling = scaling;
   s.sampler.importance_noise = parse_importance_noise(c.importance_noise);
   // Trial 0 uses the seed as given; trial t > 0 a seed derived from (seed, t).
@@ -279,7 +306,7 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.steps = c.steps;
   // The true system: same Σ_D, ν, Σ_J (the premise of Section VI), its own streams.
   s.true_noise.sigma_d = s.sampler.sigma_d;
-  s.true_noise.sigma_j = s.sampler.sigma_j;
+  s.true_noise.sigma_j = c.sigma_j.resolve("sigma_j", system.jump_dim());
   s.true_noise.jump_rate = c.nu;
   s.true_noise.jump_scaling = scaling;
   s.true_noise.seed = c.seed;

@@ -29,6 +29,15 @@ READINGS = [
      {"sigma_d": 0.4}, True),
     ("R4", 6, "jump scaling sde (x += H ε_J, Eq. 2) in the world and the sampler",
      {"jump_scaling": "sde"}, False),
+    ("R5a", 7, "the new controllers sample jumps at half the world's rate ν; S̃ carries Eq. 12's γ^J (errata E20)",
+     {"sampler_nu_factor": 0.5}, False),
+    ("R5b", 8, "the new controllers sample marks of half the world's Σ_J; S̃ carries Eq. 12's γ^M (errata E20: "
+     "at this factor the weights' variance is infinite)",
+     {"sampler_sigma_j_factor": 0.5}, False),
+    ("R6", 9, "a coefficient γ = 0.5 on q̃'s cross term (later MPPI papers' form, not Eq. 35; errata E19)",
+     {"cross_term": 0.5}, False),
+    ("R7", 10, "weights from S + ½uᵀRu: the cross term dropped (γ = 0; errata E19), c = 1",
+     {"cross_term": 0.0}, False),
 ]
 
 CONTROLLERS = [

@@ -71,7 +71,7 @@ struct Optimizer::State {
   BatchedKernels user_kernels;
   int M = 0, N = 0, m = 0;
   // Constant matrices of the kernel (column-major copies), the problem that points into them.
-  std::vector<double> L, L_J, J, noise_metric, map, sigma_d_inverse, linear[6];
+  std::vector<double> L, L_J, J, noise_metric, map, sigma_d_inverse, mark_precision_difference, linear[6];
   Matrix metric;  // 𝒢, for the control cost ½ λ uᵀ𝒢u of each step
   std::vector<double> control_cost;
   KernelProblem problem;
@@ -130,11 +130,18 @@ Optimizer::Optimizer(const System& system, const reference::Sampler& sampler)
   pr.dt = s.dt;
   pr.sqrt_dt = std::sqrt(s.dt);
   pr.lambda = s.lambda;
+  pr.cross_coefficient = s.cross_term_coefficient * s.lambda;  // = λ exactly when γ = 1
   pr.exploration_coefficient = 0.5 * s.lambda * (1.0 - 1.0 / s.exploration);  // as in Eq. (35)'s code
   pr.jump_probability = sampler.noise.jump_probability;
   pr.jump_scale = jump_scale(s.jump_scaling, s.dt);
   pr.jump_factor = jump_scale(s.jump_scaling, s.dt) / std::sqrt(s.dt);
   pr.combined_noise = s.importance_noise == ImportanceNoise::combined;
+  pr.jump_ratio = sampler.jump_ratio.active;
+  pr.jump_ratio_constant = sampler.jump_ratio.log_ratio_constant;
+  if (pr.jump_ratio) {
+    st.mark_precision_difference = column_major(sampler.jump_ratio.mark_precision_difference);
+    pr.mark_precision_difference = st.mark_precision_difference.data();
+  }
   pr.seed = sampler.noise.seed;
   pr.diffusion_cholesky = st.L.data();
   pr.mark_cholesky = st.L_J.data();

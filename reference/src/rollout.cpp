@@ -1,6 +1,7 @@
 #include "mppi_jump/rollout.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "mppi_jump/dynamics.hpp"
@@ -14,6 +15,12 @@ Sampler make_sampler(const System& system, const SamplerSettings& s) {
   require_positive("dt", s.dt);
   require_positive("lambda", s.lambda);
   require_positive("exploration", s.exploration);
+  require_finite("cross_term", s.cross_term_coefficient);
+  if (!(s.cross_term_coefficient >= 0.0 && s.cross_term_coefficient <= 1.0)) {
+    char text[80];
+    std::snprintf(text, sizeof text, "must be in [0, 1] (got %.17g)", s.cross_term_coefficient);
+    throw InvalidSetting("cross_term", text);
+  }
   require_covariance("sigma_d", s.sigma_d, system.diffusion_dim());
   require_covariance("sigma_j", s.sigma_j, system.jump_dim(), /*allow_semidefinite=*/true);
   Sampler sampler;
@@ -25,6 +32,10 @@ Sampler make_sampler(const System& system, const SamplerSettings& s) {
   const double p = jump_probability(s.jump_rate, s.dt);  // validates ν Δt < 1
   sampler.noise.jump_probability = s.sample_jumps ? p : 0.0;
   sampler.sigma_d_inverse = s.sigma_d.llt().solve(Matrix::Identity(s.sigma_d.rows(), s.sigma_d.cols()));
+  if (s.world_jump_law && s.sample_jumps) {  // Eq. (12)'s γ^J, γ^M (errata E20)
+    require_covariance("sigma_j", s.world_jump_law->sigma_j, system.jump_dim(), /*allow_semidefinite=*/true);
+    sampler.jump_ratio = jump_likelihood_ratio({s.jump_rate, s.sigma_j}, *s.world_jump_law, s.dt);
+  }
   return sampler;
 }
 
@@ -54,7 +65,7 @@ void end_diverged_rollout(SampleRollout& r, int i) {
 void record_step(SampleRollout& r, const Sampler& sampler, int i, const Vector& u, const StepNoise& noise,
                  const NoiseChannels& channels, const ImportanceMetric& metric, double q_x) {
   const SamplerSettings& s = sampler.settings;
-  const ImportanceParameters parameters{s.lambda, s.exploration, s.dt};
+  const ImportanceParameters parameters{s.lambda, s.exploration, s.dt, s.cross_term_coefficient};
   // Errata E13: Algorithm 1 puts the jump into the likelihood terms; Section III does not.
   const Vector eta = s.importance_noise == ImportanceNoise::combined
                          ? combined_noise(channels, noise, s.dt, s.jump_scaling)
@@ -62,6 +73,8 @@ void record_step(SampleRollout& r, const Sampler& sampler, int i, const Vector& 
   r.state_cost += q_x * s.dt;
   r.importance_cost += importance_sampled_step_cost(q_x, u, eta, metric, sampler.sigma_d_inverse,
                                                     parameters) * s.dt;
+  if (noise.jump && sampler.jump_ratio.active)  // Eq. (12)'s γ^J γ^M (errata E20)
+    r.importance_cost += jump_likelihood_cost(sampler.jump_ratio, noise.mark, s.lambda);
   r.noise.col(i) = eta;
   r.perturbation.col(i) = control_perturbation(metric, eta, s.dt);
   r.jumps[i] = noise.jump;

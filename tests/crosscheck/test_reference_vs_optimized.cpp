@@ -408,6 +408,29 @@ TEST_P(SameBitsAsTheReference, RolloutsAndUpdatesForEverySetting) {
       c.settings.sigma_j(0, 0) = 3.0;
       expect_same_everything(implementation(), c);
     }
+    {
+      Case c = base;
+      c.name += ", cross term γ = 0.5 (errata E19), c = 1.3";
+      c.settings.cross_term_coefficient = 0.5;
+      c.settings.exploration = 1.3;
+      expect_same_everything(implementation(), c);
+    }
+    {
+      Case c = base;
+      c.name += ", sampler's jump law not the world's: Eq. 12's γ^J γ^M (errata E20), full covariances";
+      c.settings.jump_rate = 20.0 * 0.01 / dt;  // ν_s Δt = 0.2 against the world's 0.1
+      c.settings.sigma_j = full_covariance(system->jump_dim(), 2.0);
+      c.settings.world_jump_law = JumpLaw{10.0 * 0.01 / dt, full_covariance(system->jump_dim(), 1.0)};
+      c.settings.cross_term_coefficient = 0.0;
+      expect_same_everything(implementation(), c);
+    }
+    {
+      Case c = base;
+      c.name += ", sampler's jump rate only not the world's, brownian noise";
+      c.settings.world_jump_law = JumpLaw{c.settings.jump_rate * 0.25, c.settings.sigma_j};
+      c.settings.importance_noise = ImportanceNoise::brownian;
+      expect_same_everything(implementation(), c);
+    }
   }
 }
 
@@ -538,11 +561,17 @@ RC_GTEST_PROP(SameBitsAsTheReferenceProperty, GeneratedSettingsOfEveryShippedSys
   s.exploration = *rc::gen::element(0.3, 1.0, 2.5);
   const double scale = *rc::gen::element(0.01, 0.5, 3.0);
   s.sigma_d = full_covariance(system.diffusion_dim(), scale);
-  s.sigma_j = full_covariance(system.jump_dim(), *rc::gen::element(0.0, 1.0, 10.0));
+  const double mark_scale = *rc::gen::element(0.0, 1.0, 10.0);
+  s.sigma_j = full_covariance(system.jump_dim(), mark_scale);
   s.jump_rate = *rc::gen::element(0.0, 1.0, 10.0);
   s.jump_scaling = *rc::gen::element(JumpScaling::algorithm1, JumpScaling::sde, JumpScaling::dt);
   s.importance_noise = *rc::gen::element(ImportanceNoise::combined, ImportanceNoise::brownian);
   s.sample_jumps = *rc::gen::arbitrary<bool>();
+  s.cross_term_coefficient = *rc::gen::element(1.0, 0.5, 0.0);
+  if (*rc::gen::arbitrary<bool>()) {  // a world law the weights target (errata E20)
+    const double world_scale = mark_scale == 0.0 ? 0.0 : *rc::gen::element(0.5, 3.0);  // a singular Σ_J only if both are
+    s.world_jump_law = JumpLaw{*rc::gen::element(0.5, 2.0, 5.0), full_covariance(system.jump_dim(), world_scale)};
+  }
   s.seed = *rc::gen::arbitrary<std::uint64_t>();
   const std::uint64_t k = *rc::gen::arbitrary<std::uint64_t>();
   const UpdateLaw law = *rc::gen::element(UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient);

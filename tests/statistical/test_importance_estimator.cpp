@@ -48,7 +48,14 @@ OneStepProblem estimator_problem() {
   return p;
 }
 
-std::vector<SampleRollout> rollouts(const OneStepProblem& p, std::uint64_t seed, bool controlled) {
+// The sampler's own jump law (errata E20): rate and mark covariance scaled from the world's.
+struct SamplerJumpLaw {
+  double rate_factor = 1, mark_factor = 1;
+  bool weights_know_it = true;  // false: the planted fault (S̃ without Eq. 12's γ^J γ^M)
+};
+
+std::vector<SampleRollout> rollouts(const OneStepProblem& p, std::uint64_t seed, bool controlled,
+                                    const SamplerJumpLaw& law = {}) {
   const LinearSystem system =
       control_channel_system(p.A, p.G, Matrix::Zero(2, 2), p.Q_final, p.x0);
   SamplerSettings s;
@@ -63,6 +70,11 @@ std::vector<SampleRollout> rollouts(const OneStepProblem& p, std::uint64_t seed,
   s.jump_scaling = p.scaling;
   s.importance_noise = p.importance_noise;
   s.seed = seed;
+  if (controlled && (law.rate_factor != 1 || law.mark_factor != 1)) {
+    if (law.weights_know_it) s.world_jump_law = JumpLaw{s.jump_rate, s.sigma_j};
+    s.jump_rate *= law.rate_factor;
+    s.sigma_j *= law.mark_factor;
+  }
   const reference::Sampler sampler = reference::make_sampler(system, s);
   const Vector u = controlled ? p.u : Vector::Zero(2);
   return reference::sample_rollouts(system, sampler, p.x0, ControlSequence(u.replicate(1, kHorizon)), 0);
@@ -131,7 +143,75 @@ void estimator_checks(const OneStepProblem& p, std::uint64_t seed, Checks& check
   checks.check("closed-form E_P[phi] matches P-samples", z_result(p_mean, target, p_var, "P-sample mean of phi"));
 }
 
+// Q now also draws its jumps from its own law: rate f_ν ν, marks f_Σ Σ_J (f_Σ ≥ 1 keeps the
+// marks' ratio bounded; f_Σ ≤ ½ would give the weights infinite variance). With Eq. (12)'s
+// γ^J, γ^M in S̃ (errata E20) the whole path's ratio is
+//     dP/dQ = c^{pN/2} ((1 − p_w)/(1 − p_s))^N exp(−(S̃ − S)/λ),
+// the middle factor being the one S̃ drops (common to every sample). Checks (1)-(3) as above,
+// with E_P[φ] under the world's jump law.
+void jump_law_checks(const OneStepProblem& p, const SamplerJumpLaw& law, std::uint64_t seed, Checks& checks) {
+  const double target = uncontrolled_expected_terminal_cost(p, kHorizon);
+  const double p_world = p.nu_dt, p_sampler = law.rate_factor * p.nu_dt;
+  const double log_constant = 0.5 * static_cast<double>(p.sigma_d.rows() * kHorizon) * std::log(p.exploration) +
+                              kHorizon * std::log((1 - p_world) / (1 - p_sampler));
+  const std::vector<SampleRollout> q = rollouts(p, seed, true, law);
+  std::vector<double> ratio, weighted, log_w;
+  double jumps = 0;
+  for (const SampleRollout& r : q) {
+    log_w.push_back(-(r.importance_cost - r.state_cost) / p.lambda);
+    ratio.push_back(std::exp(log_constant + log_w.back()));
+    weighted.push_back(ratio.back() * r.state_cost);
+    for (char j : r.jumps) jumps += j;
+  }
+  checks.require("Q-samples jump at the sampler's rate", jumps > 0.5 * p_sampler * kSamples * kHorizon);
+  const auto [lr_mean, lr_var] = mean_and_variance_of_mean(ratio);
+  checks.check("likelihood ratio has mean 1", z_result(lr_mean, 1.0, lr_var, "mean of dP/dQ"));
+  const auto [is_mean, is_var] = mean_and_variance_of_mean(weighted);
+  checks.check("IS estimate of E_P[phi]", z_result(is_mean, target, is_var, "mean of (dP/dQ) phi"));
+  double top = -1e300;
+  for (double l : log_w) top = std::max(top, l);
+  double sw = 0, swg = 0;
+  for (std::size_t m = 0; m < q.size(); ++m) {
+    const double w = std::exp(log_w[m] - top);
+    sw += w;
+    swg += w * q[m].state_cost;
+  }
+  const double snis = swg / sw;
+  double v = 0;
+  for (std::size_t m = 0; m < q.size(); ++m) {
+    const double w = std::exp(log_w[m] - top) / sw;
+    v += w * w * (q[m].state_cost - snis) * (q[m].state_cost - snis);
+  }
+  checks.check("self-normalised estimate of E_P[phi]", z_result(snis, target, v, "sum w phi / sum w"));
+}
+
+// νΔt = 0.3 in the world, half in the sampler; the sampler's marks 1.5 Σ_J. (Halving ν and
+// doubling Σ_J would keep the jumps' second moment, and φ is quadratic: no power.)
+OneStepProblem jump_law_problem() {
+  OneStepProblem p = estimator_problem();
+  p.sigma_j *= 4.0;  // marks large enough that their law matters for φ
+  return p;
+}
+constexpr SamplerJumpLaw kSamplerJumpLaw{0.5, 1.5, true};
+
 }  // namespace
+
+TEST(ImportanceEstimator, JumpLawRatioWeightsAreUnbiasedForTheWorldsLaw) {
+  run_statistical_test("ImportanceEstimator.JumpLawRatioWeightsAreUnbiasedForTheWorldsLaw",
+                       StatisticalBudget{kCheckAlpha, 3, 0}, 5611, [](std::uint64_t seed, Checks& checks) {
+                         jump_law_checks(jump_law_problem(), kSamplerJumpLaw, seed, checks);
+                       });
+}
+
+TEST(ImportanceEstimatorPlanted, WeightsWithoutTheJumpLawRatioAreBiased) {
+  // The sampler's jump law changed but S̃ without Eq. (12)'s γ^J γ^M: estimates E_Q's jumps.
+  run_power_test("ImportanceEstimatorPlanted.WeightsWithoutTheJumpLawRatioAreBiased", kCheckAlpha, 5711,
+                 {"self-normalised estimate of E_P[phi]"}, [](std::uint64_t seed, Checks& checks) {
+                   SamplerJumpLaw law = kSamplerJumpLaw;
+                   law.weights_know_it = false;
+                   jump_law_checks(jump_law_problem(), law, seed, checks);
+                 });
+}
 
 TEST(ImportanceEstimator, BrownianWeightsAreUnbiasedWithJumps) {
   run_statistical_test("ImportanceEstimator.BrownianWeightsAreUnbiasedWithJumps", StatisticalBudget{kCheckAlpha, 4, 0},

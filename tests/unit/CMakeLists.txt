@@ -63,3 +63,9 @@ add_executable(lockstep_tests test_lockstep.cpp)
 target_link_libraries(lockstep_tests PRIVATE mppi_jump::reference GTest::gtest_main)
 target_include_directories(lockstep_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # state_dependent_oscillator.hpp
 gtest_discover_tests(lockstep_tests PROPERTIES LABELS unit)
+
+# Issue 19's readings of the weights (errata E16, E17): γ on the cross term, the sampler's own
+# jump law with Eq. (12)'s γ^J, γ^M; Boost.Math's normal density as an oracle.
+add_executable(weight_readings_tests test_weight_readings.cpp)
+target_link_libraries(weight_readings_tests PRIVATE mppi_jump::engine Boost::headers GTest::gtest_main)
+gtest_discover_tests(weight_readings_tests PROPERTIES LABELS unit)

@@ -45,6 +45,12 @@ enum class JumpScaling {
 /// The factor s in x += H ε_J s: √Δt for Algorithm 1, 1 for Eq. (2), Δt for the `dt` reading.
 double jump_scale(JumpScaling scaling, double dt);
 
+/// A zero-one jump law: rate ν and mark covariance Σ_J (Eq. 2, 4).
+struct JumpLaw {
+  double jump_rate = 0;  ///< ν
+  Matrix sigma_j;        ///< Σ_J, q x q
+};
+
 namespace reference {
 
 /// Four 64-bit words of Philox4x64-10 at counter {iteration, sample, step, block}.

@@ -3,6 +3,7 @@
 /// under the nominal control sequence, each with its state cost S and importance-sampled
 /// cost S̃ (Eq. 34-35).
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "mppi_jump/cost.hpp"
@@ -31,6 +32,13 @@ struct SamplerSettings {
   JumpScaling jump_scaling = JumpScaling::algorithm1;
   bool sample_jumps = true;       ///< the "new" controller samples jumps; the "old" does not
   ImportanceNoise importance_noise = ImportanceNoise::combined;
+  /// γ on q̃'s cross term λ uᵀℬη/√Δt: 1 is Eq. (35); later MPPI papers use γ < 1 (not this
+  /// paper's law); 0 drops the term (docs/errata.md E19).
+  double cross_term_coefficient = 1.0;
+  /// The jump law the weights target when the sampler draws jumps from another (jump_rate,
+  /// sigma_j above): S̃ then carries Eq. (12)'s γ^J, γ^M (docs/errata.md E20). Empty: the
+  /// sampler's law is the world's, as in the paper's Section VI.
+  std::optional<JumpLaw> world_jump_law;
   std::uint64_t seed = 0;
 };
 
@@ -52,6 +60,7 @@ struct Sampler {
   SamplerSettings settings;
   NoiseSource noise;       ///< Purpose::sampling_* streams, L = chol(c Σ_D)
   Matrix sigma_d_inverse;  ///< Σ_D⁻¹ (base covariance: Eq. 33, 35 use Σ, not cΣ)
+  JumpLikelihoodRatio jump_ratio;  ///< Eq. (12)'s γ^J, γ^M (inactive when the laws agree)
 };
 
 /// Checks the settings against the system (dimensions, ranges) and factorises Σ_D, Σ_J.

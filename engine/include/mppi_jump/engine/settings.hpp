@@ -34,6 +34,9 @@ struct Config {
   double nu = 0;
   std::string jump_scaling = "algorithm1";  // algorithm1 | sde
   std::string importance_noise = "combined"; // combined | brownian
+  double cross_term = 1;              // γ on q̃'s cross term (1: Eq. 35)
+  double sampler_nu_factor = 1;       // the sampler's ν = this · ν (1: the world's law)
+  double sampler_sigma_j_factor = 1;  // the sampler's Σ_J = this · Σ_J
   unsigned long long seed = 1;
   std::vector<double> initial_state;  // empty: the system's default
 };

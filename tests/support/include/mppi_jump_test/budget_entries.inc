@@ -19,6 +19,7 @@
 {"OneStepUpdate.IsBrownianWithJumpsSdeScaling", 1, 5e-9},
 {"OneStepUpdate.SgBrownianWithJumps", 1, 5e-9},
 {"ImportanceEstimator.BrownianWeightsAreUnbiasedWithJumps", 4, 5e-9},
+{"ImportanceEstimator.JumpLawRatioWeightsAreUnbiasedForTheWorldsLaw", 3, 5e-9},
 {"SgIteration.RobbinsMonroConvergesAtTheTheoreticalRate", 4, 5e-9},
 {"IsIteration.FixedPointAndContractionRate", 2, 5e-9},
 {"TrialIndependence.TrialsAndAdjacentSeedsShareNoDisturbance", 9, 5e-9},

@@ -244,7 +244,8 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
   constexpr int kChunk = 16;
   struct NoiseOfStep {
     vd eps[kMaxChannels], mark[kMaxChannels], eta[kMaxChannels], du[kMaxChannels];
-    vd cross, exploration;  // λ uᵀℬη/√Δt and ½λ(1 − 1/c) ηᵀΣ_D⁻¹η/Δt of Eq. (35)
+    vd cross, exploration;  // γλ uᵀℬη/√Δt and ½λ(1 − 1/c) ηᵀΣ_D⁻¹η/Δt of Eq. (35)
+    vd jump_cost;           // λ(½ ε_JᵀDε_J − constant): Eq. (12)'s γ^J γ^M of a jump (errata E20)
     vm jump;
     bool any_jump;
   };
@@ -281,9 +282,16 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
       for (int c = 0; c < m; ++c) u[c] = splat(pr.controls[step * m + c]);
       for (int c = 0; c < m; ++c) B_eta[c] = matvec_row(pr.noise_metric, m, p, c, nz.eta);
       for (int i = 0; i < p; ++i) Sinv_eta[i] = matvec_row(pr.sigma_d_inverse, p, p, i, nz.eta);
-      nz.cross = pr.lambda * eigen_dot(u, B_eta, m) / pr.sqrt_dt;
+      nz.cross = pr.cross_coefficient * eigen_dot(u, B_eta, m) / pr.sqrt_dt;
       nz.exploration = pr.exploration_coefficient * eigen_dot(nz.eta, Sinv_eta, p) / pr.dt;
       for (int c = 0; c < m; ++c) nz.du[c] = matvec_row(pr.perturbation_map, m, p, c, nz.eta) / pr.sqrt_dt;
+      // Only when the sampler's jump law differs from the world's, and only where a lane jumps
+      // (reference::jump_likelihood_cost, in Eigen's order).
+      if (pr.jump_ratio && nz.any_jump) {
+        vd D_mark[kMaxChannels];
+        for (int i = 0; i < q; ++i) D_mark[i] = matvec_row(pr.mark_precision_difference, q, q, i, nz.mark);
+        nz.jump_cost = splat(pr.lambda) * (splat(0.5) * eigen_dot(nz.mark, D_mark, q) - splat(pr.jump_ratio_constant));
+      }
     }
     for (int j = 0; j < steps; ++j) {
       const NoiseOfStep& nz = chunk[j];
@@ -299,6 +307,7 @@ void rollout_group(const Model& model, int n, int m, int p, int q, const KernelP
       const vd state_cost = model.state_cost(x, cache);
       S = S + state_cost * pr.dt;
       S_tilde = S_tilde + (((state_cost + pr.control_cost[step]) + nz.cross) + nz.exploration) * pr.dt;
+      if (pr.jump_ratio && nz.any_jump) S_tilde = select(nz.jump, S_tilde + nz.jump_cost, S_tilde);
       for (int c = 0; c < m; ++c) {
         const vd du = select(alive, nz.du[c], nan_v);
         for (int l = 0; l < valid; ++l)

@@ -24,11 +24,14 @@ struct KernelProblem {
   int horizon = 0;                 // N
   double dt = 0, sqrt_dt = 0;
   double lambda = 0;
+  double cross_coefficient = 0;        // γ λ of Eq. (35)'s cross term (γ = 1: λ; errata E19)
   double exploration_coefficient = 0;  // ½ λ (1 − 1/c), Eq. (35)'s last term
   double jump_probability = 0;         // ν Δt; 0: the sampler draws no jumps
   double jump_scale = 0;               // s of x += H ε_J s (errata E6)
   double jump_factor = 0;              // s / √Δt, the jump's weight in η (errata E13)
   bool combined_noise = true;          // η = ε + jump (Algorithm 1) or ε only (Section III)
+  bool jump_ratio = false;             // the sampler's jump law is not the world's: Eq. (12)'s γ^J γ^M
+  double jump_ratio_constant = 0;      // its log_ratio_constant (reference::JumpLikelihoodRatio)
   std::uint64_t seed = 0, iteration = 0;
 
   const double* diffusion_cholesky = nullptr;  // L, p x p: L Lᵀ = c Σ_D
@@ -37,6 +40,7 @@ struct KernelProblem {
   const double* noise_metric = nullptr;        // ℬ = KᵀΣ_D⁻¹, m x p
   const double* perturbation_map = nullptr;    // 𝒢⁻¹ℬ, m x p
   const double* sigma_d_inverse = nullptr;     // Σ_D⁻¹, p x p
+  const double* mark_precision_difference = nullptr;  // D = Σ_w⁻¹ − Σ_s⁻¹, q x q (when jump_ratio)
   const double* control_cost = nullptr;        // N: ½ λ u_iᵀ𝒢u_i, the same for every sample
   const double* controls = nullptr;            // m x N
   const double* x0 = nullptr;                  // n
