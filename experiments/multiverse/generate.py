@@ -2,7 +2,8 @@
 """Writes the multiverse's experiment files (docs/reproduction/preregistration.md §2) from
 experiments/table1.json, so that every reading differs from the shipped Table I in exactly the
 settings its row of the pre-registration names. Run from the repository root; the files are
-committed, and tests/reproduction/test_multiverse_files.py checks they are what this writes.
+committed; ctest reproduce.multiverse_files checks they are what this writes (--check), and
+ExperimentFiles.EveryMultiverseFileParses (tests/reproduce) that each parses.
 
     python3 experiments/multiverse/generate.py          # (re)write the files
     python3 experiments/multiverse/generate.py --check  # exit 1 if a committed file differs

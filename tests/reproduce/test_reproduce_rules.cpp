@@ -2,6 +2,7 @@
 // the per-trial seeds, the checks of an experiment file and of the records read back.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -137,6 +138,96 @@ TEST(Experiments, EveryFileInTheRepositoryParses) {
     EXPECT_FALSE(e.rows.empty()) << entry.path();
   }
   EXPECT_GE(files, 3);
+}
+
+// The multiverse's files (experiments/multiverse/, written by generate.py from table1.json;
+// docs/reproduction/preregistration.md §2 and its amendment 1) are not in experiments/ itself,
+// so the test above does not see them. Each parses without running anything -- parse_experiment
+// resolves every candidate x row x controller to valid settings (check_every_trial) -- and
+// holds what the pre-registration fixes: 25 screening or 100 confirmation trials on seed
+// 20171001 or 20172001 + the reading's index (the same index in both stages, distinct across
+// readings, never the table's or the calibration's seed); controllers new, old, new-sg (baseline
+// old-sg), old-sg; Table I's rows and success rule; Table I's settings plus exactly one knob;
+// R3's calibration the shipped one, every other reading's the single fixed candidate N = 50, λ = 2.
+TEST(ExperimentFiles, EveryMultiverseFileParses) {
+  const Experiment t1 = parse_experiment(shipped_experiment("table1"));
+  const std::filesystem::path dir = std::filesystem::path(MPPI_JUMP_EXPERIMENTS_DIR) / "multiverse";
+  std::map<std::string, std::uint64_t> index_of;  // reading -> index, from its first file
+  std::map<std::uint64_t, std::string> reading_of;
+  std::map<std::string, std::set<std::string>> stages;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    const std::string stem = entry.path().stem().string();  // table1-<R>-<stage>
+    const auto dash = stem.rfind('-');
+    ASSERT_EQ(stem.rfind("table1-", 0), 0u) << stem;
+    ASSERT_NE(dash, std::string::npos) << stem;
+    ASSERT_GT(dash, 7u) << stem;
+    const std::string reading = stem.substr(7, dash - 7), stage = stem.substr(dash + 1);
+    ASSERT_TRUE(stage == "screening" || stage == "confirmation") << stem;
+    stages[reading].insert(stage);
+    std::ifstream in(entry.path());
+    ASSERT_TRUE(in) << entry.path();
+    Experiment e;
+    try {
+      e = parse_experiment(nlohmann::json::parse(in));
+    } catch (const std::exception& x) {
+      ADD_FAILURE() << entry.path() << ": " << x.what();
+      continue;
+    }
+    const bool screening = stage == "screening";
+    std::string lower = reading;
+    for (auto& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    EXPECT_EQ(e.name, "multiverse-table1-" + lower + (screening ? "" : "-confirmation")) << stem;
+    EXPECT_EQ(e.trials, screening ? 25 : 100) << stem;
+    const std::uint64_t base = screening ? 20171001u : 20172001u;
+    ASSERT_GT(e.seed, base) << stem;
+    ASSERT_LE(e.seed, base + 11) << stem;  // the indices of amendment 1: R1 = 1 ... R8 = 11
+    const std::uint64_t index = e.seed - base;
+    if (index_of.count(reading)) {
+      EXPECT_EQ(index_of[reading], index) << stem << ": not the index of the reading's other file";
+    } else {
+      EXPECT_EQ(reading_of.count(index), 0u) << stem << ": index " << index << " is also " << reading_of[index] << "'s";
+      index_of[reading] = index;
+      reading_of[index] = reading;
+    }
+    EXPECT_NE(e.seed, t1.seed) << stem;
+    EXPECT_NE(e.seed, e.calibration_seed) << stem;
+    EXPECT_EQ(e.system, t1.system) << stem;
+    ASSERT_EQ(e.controllers.size(), 4u) << stem;
+    const char* names[] = {"new", "old", "new-sg", "old-sg"};
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(e.controllers[k].name, names[k]) << stem;
+      EXPECT_EQ(e.controllers[k].baseline, k == 2 ? "old-sg" : "") << stem;
+    }
+    ASSERT_EQ(e.rows.size(), t1.rows.size()) << stem;
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      EXPECT_EQ(e.rows[r].label, t1.rows[r].label) << stem;
+      EXPECT_EQ(e.rows[r].settings, t1.rows[r].settings) << stem;
+    }
+    EXPECT_EQ(e.source["success"], t1.source["success"]) << stem;
+    int extra = 0;
+    for (const auto& [key, v] : e.settings.items()) {
+      if (t1.settings.contains(key))
+        EXPECT_EQ(v, t1.settings[key]) << stem << " " << key;
+      else
+        ++extra;
+    }
+    for (const auto& [key, v] : t1.settings.items()) EXPECT_TRUE(e.settings.contains(key)) << stem << " " << key;
+    EXPECT_EQ(extra, 1) << stem << ": a reading changes one knob of Table I";
+    if (reading.rfind("R3", 0) == 0) {
+      EXPECT_EQ(e.candidates, t1.candidates) << stem;
+      EXPECT_EQ(e.calibration_seed, t1.calibration_seed) << stem;
+      EXPECT_EQ(e.calibration_trials, t1.calibration_trials) << stem;
+    } else {
+      ASSERT_EQ(e.candidates.size(), 1u) << stem;
+      EXPECT_EQ(e.candidates[0], (nlohmann::json{{"horizon", 50}, {"lambda", 2.0}})) << stem;
+      EXPECT_EQ(e.calibration_trials, 1) << stem;
+    }
+  }
+  for (const auto& [reading, s] : stages) EXPECT_EQ(s.size(), 2u) << reading << ": a screening and a confirmation file";
+  EXPECT_GE(files, 2);
 }
 
 std::string error_of(const nlohmann::json& j) {
