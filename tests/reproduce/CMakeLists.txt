@@ -25,3 +25,21 @@ add_test(NAME reproduce.committed_reports_first_calibration
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
                  ${PROJECT_SOURCE_DIR}/docs/reproduction/first-calibration)
 set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration PROPERTIES LABELS reproduce)
+
+# The multiverse (docs/reproduction/preregistration.md §2 and amendment 1): the experiment files
+# are what experiments/multiverse/generate.py writes (the C++ side, that each parses and resolves
+# to valid settings: ExperimentFiles.EveryMultiverseFileParses above); the page
+# docs/reproduction/multiverse/ is what scripts/multiverse.py writes from the committed results
+# folders; every number on it is recomputed from the per-trial records by check_multiverse.py,
+# which also runs check_report.py's check on each results folder. With no results folder
+# committed, the page holds R0 (the shipped Table I) alone and all of these pass.
+# reproduce.multiverse_planted plants three faults in copies (a count in results.csv, one trial's
+# success in trials.csv, a p in the README) and requires each to be caught.
+add_test(NAME reproduce.multiverse_files
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/experiments/multiverse/generate.py --check)
+add_test(NAME reproduce.multiverse_page COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/multiverse.py --check)
+add_test(NAME reproduce.multiverse_records COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_multiverse.py)
+add_test(NAME reproduce.multiverse_planted
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_multiverse.py --planted)
+set_tests_properties(reproduce.multiverse_files reproduce.multiverse_page reproduce.multiverse_records
+                     reproduce.multiverse_planted PROPERTIES LABELS reproduce)

@@ -1,0 +1,708 @@
+#!/usr/bin/env python3
+"""Builds the multiverse page (docs/reproduction/preregistration.md §2 and its amendment 1) from
+the committed results folders.
+
+Usage: /usr/bin/python3 scripts/multiverse.py [--check] [--page DIR] [--r0 DIR]
+
+Reads, for every reading of experiments/multiverse/generate.py's READINGS and each stage,
+    DIR/table1-<R>-<stage>/<experiment name>/      (`reproduce table1 --experiment
+                                                    experiments/multiverse/table1-<R>-<stage>.json
+                                                    --out DIR/table1-<R>-<stage>` copied in)
+and R0 from docs/reproduction/table1 (the shipped Table I: not rerun, counts as confirmed,
+amendment 1). A folder counts when its summary.json and report.md exist; its manifest must hold
+the reading's experiment file (but for `trials`) and its summary that file's trial count, or the
+script stops naming the folder. An absent folder is "not committed yet" on the page; with no
+folder at all the page holds R0 alone (and checks fine).
+
+Writes, deterministically (no timestamps; the same bytes on a rerun):
+    DIR/results.csv      one line per (reading, stage, Table I row, pair): new vs old, and new-sg
+                         vs its baseline old-sg
+    DIR/spec_curve.csv   the specification curve's points (new - old per reading and row)
+    DIR/spec_curve.png   the specification curve, with the readings and rows marked beneath
+    DIR/README.md        the page
+
+--check: writes nothing; regenerates everything in memory and exits 1 naming each file that
+differs from the committed one. The PNG is compared byte for byte only when the matplotlib that
+drew it (its "Comment" text chunk) is this one; otherwise the check says it did not compare it
+(the CSV beside it holds every number the figure shows).
+
+Where the numbers come from. Everything the engine computed is taken from summary.json: the
+success counts, the Wilson 95 % intervals, the exact McNemar test (b, c, p; new against old,
+new-sg against old-sg, paired by trial) and the median ESS (summary's `ess_percent` is the
+10th, 50th and 90th percentile over the trials of each episode's median ESS in % of M,
+100 ess_median/samples; the median is its middle entry). The paired difference's interval is
+computed here (below) from those. tests/reproduce/check_multiverse.py recomputes every number
+from trials.csv independently of this file.
+"""
+import csv
+import importlib.util
+import io
+import json
+import math
+import pathlib
+import struct
+import sys
+import zlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+EXPERIMENTS = ROOT / "experiments" / "multiverse"
+
+PAIRS = (("new", "old"), ("new-sg", "old-sg"))
+F1_ROWS = (2, 3)     # ν = 0.25 at the two largest Σ_J (2 and 3)
+F2_ROW = 0           # the mildest row: ν = 0.25, Σ_J = 1
+F3_HIGH, F3_LOW = 5, 4  # Σ_J = 2 at ν = 0.5 and at ν = 0.1
+
+
+def generate_module():
+    spec = importlib.util.spec_from_file_location("multiverse_generate", EXPERIMENTS / "generate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# ----------------------------------------------------------------------------------------------
+# Newcombe's interval for the difference of paired proportions.
+#
+# Newcombe RG (1998). Improved confidence intervals for the difference between binomial
+# proportions based on paired data. Statistics in Medicine 17, 2635-2650: method 10, the hybrid
+# score interval (the "square-and-add" or MOVER-Wilson interval for paired data, with Newcombe's
+# correction of the correlation; Fagerland, Lydersen & Laake 2014, Statistics in Medicine 33,
+# 2850-2875, recommend it under that name).
+#
+# The paired table of one row, trial by trial: a = both succeed, b = only new (the first)
+# succeeds, c = only old (the second) does, d = neither; n = a + b + c + d. Then
+#     p1 = (a + b)/n,  p2 = (a + c)/n,  θ = p1 - p2 = (b - c)/n,
+# (l1, u1) and (l2, u2) are the Wilson 95 % score intervals of p1 and p2 (no continuity
+# correction), and φ is the phi coefficient of the table with Newcombe's correction:
+#     A = ad - bc,  D = (a + b)(c + d)(a + c)(b + d),
+#     φ = (A - n/2)/√D if A > n/2;  0 if 0 <= A <= n/2;  A/√D if A < 0;  0 if D = 0.
+# The interval is
+#     L = θ - √((p1 - l1)² - 2φ (p1 - l1)(u2 - p2) + (u2 - p2)²),
+#     U = θ + √((u1 - p1)² - 2φ (u1 - p1)(p2 - l2) + (p2 - l2)²).
+# (With φ = 0 it is the interval for independent samples, Newcombe 1998's companion paper's
+# method 10.) tests/reproduce/check_multiverse.py checks its own copy of this formula against
+# published results (e.g. Newcombe's example a, b, c, d = 20, 12, 2, 16: 0.0562 to 0.3292).
+# ----------------------------------------------------------------------------------------------
+def newcombe_paired(a, b, c, d, wilson1, wilson2):
+    n = a + b + c + d
+    p1, p2 = (a + b) / n, (a + c) / n
+    (l1, u1), (l2, u2) = wilson1, wilson2
+    A, D = a * d - b * c, (a + b) * (c + d) * (a + c) * (b + d)
+    if D == 0 or 0 <= A <= n / 2:
+        phi = 0.0
+    elif A > n / 2:
+        phi = (A - n / 2) / math.sqrt(D)
+    else:
+        phi = A / math.sqrt(D)
+    theta = (b - c) / n  # = p1 - p2, written so that equal differences are equal doubles
+    lower = theta - math.sqrt(max(0.0, (p1 - l1) ** 2 - 2 * phi * (p1 - l1) * (u2 - p2) + (u2 - p2) ** 2))
+    upper = theta + math.sqrt(max(0.0, (u1 - p1) ** 2 - 2 * phi * (u1 - p1) * (p2 - l2) + (p2 - l2) ** 2))
+    return theta, lower, upper
+
+
+# ----------------------------------------------------------------------------------------------
+# Reading the folders.
+# ----------------------------------------------------------------------------------------------
+class Stop(Exception):
+    pass
+
+
+def read_json(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def complete(folder):
+    return (folder / "summary.json").exists() and (folder / "report.md").exists()
+
+
+def readings_list(gen):
+    """(id, index, what, settings) for R0 and every reading of generate.py."""
+    out = [("R0", 0, "nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the "
+                     "ESS-rule calibration's N = 50, λ = 2)", ({}, False))]
+    for rid, index, what, settings, rechoose in gen.READINGS:
+        out.append((rid, index, what, (settings, rechoose)))
+    return out
+
+
+def folder_of(page, gen, rid, stage):
+    """The results folder of a reading's stage, and its experiment file's JSON."""
+    file = EXPERIMENTS / f"table1-{rid}-{stage}.json"
+    experiment = read_json(file)
+    return page / f"table1-{rid}-{stage}" / experiment["name"], experiment, file
+
+
+def stage_record(folder, rid, stage, summary, experiment):
+    """The numbers of one results folder (summary.json only): per row and pair."""
+    K = summary["trials"]
+    rows = []
+    for i, row in enumerate(summary["rows"]):
+        ctl = row["controllers"]
+        pairs = []
+        for name, base in PAIRS:
+            x, y = ctl[name], ctl[base]
+            m = x["mcnemar_vs_old"] if base == "old" else x["mcnemar_vs_baseline"]
+            if base != "old" and m["baseline"] != base:
+                raise Stop(f"{folder}: row {i} {name}'s baseline is {m['baseline']}, not {base}")
+            s1, s2, b, c = x["successes"], y["successes"], m["b"], m["c"]
+            a = s1 - b
+            d = K - a - b - c
+            if a != s2 - c or a < 0 or d < 0:
+                raise Stop(f"{folder}: row {i} {name} vs {base}: counts {s1}, {s2}, b {b}, c {c} of {K} do not pair")
+            _, lo, hi = newcombe_paired(a, b, c, d, x["wilson95"], y["wilson95"])
+            pairs.append({
+                "controller": name, "baseline": base, "successes": s1, "baseline_successes": s2,
+                "wilson": tuple(x["wilson95"]), "baseline_wilson": tuple(y["wilson95"]),
+                "b": b, "c": c, "p": m["p"], "diff": 100 * (b - c) / K, "diff_lo": 100 * lo, "diff_hi": 100 * hi,
+                "ess": x["ess_percent"][1], "baseline_ess": y["ess_percent"][1],
+            })
+        rows.append({"index": i, "label": row["label"], "pairs": pairs})
+    return {"reading": rid, "stage": stage, "folder": folder, "trials": K, "seed": experiment["seed"],
+            "rows": rows}
+
+
+def load(page, r0):
+    gen = generate_module()
+    readings = readings_list(gen)
+    known = set()
+    records = {}
+    summary = read_json(r0 / "summary.json")
+    records[("R0", "shipped")] = stage_record(r0, "R0", "shipped", summary, read_json(r0 / "manifest.json")["experiment"])
+    for rid, _, _, _ in readings[1:]:
+        for stage in ("screening", "confirmation"):
+            folder, experiment, file = folder_of(page, gen, rid, stage)
+            known.add(folder.parent.name)
+            if not folder.parent.exists():
+                continue
+            if not complete(folder):
+                raise Stop(f"{folder}: incomplete results folder (no summary.json or report.md)")
+            manifest = read_json(folder / "manifest.json")["experiment"]
+            if manifest != {k: v for k, v in experiment.items() if k != "trials"}:
+                raise Stop(f"{folder}: its manifest is not the experiment of {file.relative_to(ROOT)}")
+            summary = read_json(folder / "summary.json")
+            if summary["trials"] != experiment["trials"]:
+                raise Stop(f"{folder}: its report covers {summary['trials']} trials, the file asks {experiment['trials']}")
+            records[(rid, stage)] = stage_record(folder, rid, stage, summary, experiment)
+    if page.exists():
+        for p in sorted(page.iterdir()):
+            if p.is_dir() and p.name not in known:
+                raise Stop(f"{p}: not the folder of a reading's stage (table1-<R>-screening or -confirmation)")
+    return gen, readings, records
+
+
+# ----------------------------------------------------------------------------------------------
+# The pre-registered rules.
+# ----------------------------------------------------------------------------------------------
+def singled_out(rec):
+    """§2's screening rule: in any row, new and old differ by at least 10 points, or McNemar p < 0.1.
+    Returns (bool, largest |difference| in points and its row, smallest p and its row)."""
+    K = rec["trials"]
+    big = max(((abs(r["pairs"][0]["successes"] - r["pairs"][0]["baseline_successes"]), r["index"]) for r in rec["rows"]),
+              key=lambda t: (t[0], -t[1]))
+    small = min(((r["pairs"][0]["p"], r["index"]) for r in rec["rows"]))
+    hit = any(10 * abs(r["pairs"][0]["successes"] - r["pairs"][0]["baseline_successes"]) >= K or r["pairs"][0]["p"] < 0.1
+              for r in rec["rows"])
+    return hit, (100 * big[0] / K, big[1]), small
+
+
+def apart(lower_interval, upper_interval):
+    """True when the first Wilson interval lies wholly below the second (they do not overlap)."""
+    return lower_interval[1] < upper_interval[0]
+
+
+def findings(rec):
+    """F1, F2, F3 of §2 on one stage's numbers: ('supports' | 'contradicts' | 'inconclusive' |
+    'not supported' (F2, which has no contradiction rule), evidence)."""
+    K = rec["trials"]
+    rows = rec["rows"]
+    # F1: new >= old at both rows, p < 0.05 in favour of new in at least one; contradicted when
+    # old > new with p < 0.05 in either.
+    f1 = [rows[i]["pairs"][0] for i in F1_ROWS]
+    if any(x["baseline_successes"] > x["successes"] and x["p"] < 0.05 for x in f1):
+        v1 = "contradicts"
+    elif all(x["successes"] >= x["baseline_successes"] for x in f1) and any(
+            x["successes"] > x["baseline_successes"] and x["p"] < 0.05 for x in f1):
+        v1 = "supports"
+    else:
+        v1 = "inconclusive"
+    e1 = "; ".join(f"{rows[i]['label']}: new {x['successes']}/{K} vs old {x['baseline_successes']}/{K}, p = {x['p']:.3g}"
+                   for i, x in zip(F1_ROWS, f1))
+    # F2: both >= 95 % at the mildest row (no contradiction rule is pre-registered).
+    x = rows[F2_ROW]["pairs"][0]
+    v2 = "supports" if 100 * x["successes"] >= 95 * K and 100 * x["baseline_successes"] >= 95 * K else "not supported"
+    e2 = f"{rows[F2_ROW]['label']}: new {x['successes']}/{K}, old {x['baseline_successes']}/{K}"
+    # F3: for each controller, the rate at the highest ν below the one at the lowest ν with
+    # non-overlapping Wilson intervals (support); the reverse likewise (contradiction).
+    hi, lo = rows[F3_HIGH]["pairs"][0], rows[F3_LOW]["pairs"][0]
+    per = []
+    for key, wkey, name in (("successes", "wilson", "new"), ("baseline_successes", "baseline_wilson", "old")):
+        if hi[key] < lo[key] and apart(hi[wkey], lo[wkey]):
+            per.append((name, "lower, apart"))
+        elif hi[key] > lo[key] and apart(lo[wkey], hi[wkey]):
+            per.append((name, "higher, apart"))
+        else:
+            per.append((name, "overlapping"))
+    if all(p == "lower, apart" for _, p in per):
+        v3 = "supports"
+    elif all(p == "higher, apart" for _, p in per):
+        v3 = "contradicts"
+    else:
+        v3 = "inconclusive"
+    e3 = "; ".join(
+        f"{name}: {hi[key]}/{K} {fmt_w(hi[wkey])} vs {lo[key]}/{K} {fmt_w(lo[wkey])}, {verdict}"
+        for (name, verdict), key, wkey in zip(per, ("successes", "baseline_successes"), ("wilson", "baseline_wilson")))
+    return {"F1": (v1, e1), "F2": (v2, e2), "F3": (v3, e3)}
+
+
+# ----------------------------------------------------------------------------------------------
+# Formatting (the checker writes the same strings from its own numbers).
+# ----------------------------------------------------------------------------------------------
+def fmt_w(w):
+    return f"[{w[0]:.2f}, {w[1]:.2f}]"
+
+
+def fmt_count(s, K, w):
+    return f"{s}/{K} {fmt_w(w)}"
+
+
+def fmt_diff(x):
+    return f"{x['diff']:.1f} [{x['diff_lo']:.1f}, {x['diff_hi']:.1f}]"
+
+
+def fmt_mcnemar(x):
+    return f"{x['b']}, {x['c']}, {x['p']:.3g}"
+
+
+def fmt_ess(x):
+    return f"{x['ess']:.3g} / {x['baseline_ess']:.3g}"
+
+
+def table_line(rec, row):
+    K = rec["trials"]
+    cells = [row["label"]]
+    for x in row["pairs"]:
+        cells += [fmt_count(x["successes"], K, x["wilson"]), fmt_count(x["baseline_successes"], K, x["baseline_wilson"]),
+                  fmt_diff(x), fmt_mcnemar(x), fmt_ess(x)]
+    return "| " + " | ".join(cells) + " |"
+
+
+F_HEAD = ("| reading | numbers | F1: new vs old at ν=0.25, Σ_J=2 and Σ_J=3 | F2: new and old at ν=0.25, Σ_J=1 "
+          "| F3: each controller at ν=0.5 vs ν=0.1 (Σ_J=2), Wilson 95 % |")
+TABLE_HEAD = ("| row | new | old | new − old (points) [95 % CI] | new vs old: b, c, p | median ESS new / old (% of M) "
+              "| new-sg | old-sg | new-sg − old-sg (points) [95 % CI] | new-sg vs old-sg: b, c, p "
+              "| median ESS new-sg / old-sg (% of M) |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def num(x):
+    """A float as CSV text: the shortest repr that reads back to the same double."""
+    return repr(float(x))
+
+
+# ----------------------------------------------------------------------------------------------
+# The outputs.
+# ----------------------------------------------------------------------------------------------
+RESULTS_COLUMNS = ["reading", "stage", "trials", "seed", "row", "label", "controller", "baseline",
+                   "successes", "baseline_successes", "rate", "baseline_rate", "wilson_lo", "wilson_hi",
+                   "baseline_wilson_lo", "baseline_wilson_hi", "mcnemar_b", "mcnemar_c", "mcnemar_p",
+                   "diff_pp", "diff_lo_pp", "diff_hi_pp", "ess_median_pct", "baseline_ess_median_pct"]
+SPEC_COLUMNS = ["rank", "reading", "stage", "filled", "row", "label", "diff_pp", "diff_lo_pp", "diff_hi_pp"]
+STAGES = ("shipped", "screening", "confirmation")
+
+
+def ordered_records(readings, records):
+    for rid, _, _, _ in readings:
+        for stage in STAGES:
+            if (rid, stage) in records:
+                yield records[(rid, stage)]
+
+
+def results_csv(readings, records):
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(RESULTS_COLUMNS)
+    for rec in ordered_records(readings, records):
+        K = rec["trials"]
+        for row in rec["rows"]:
+            for x in row["pairs"]:
+                w.writerow([rec["reading"], rec["stage"], K, rec["seed"], row["index"], row["label"], x["controller"],
+                            x["baseline"], x["successes"], x["baseline_successes"], num(x["successes"] / K),
+                            num(x["baseline_successes"] / K), num(x["wilson"][0]), num(x["wilson"][1]),
+                            num(x["baseline_wilson"][0]), num(x["baseline_wilson"][1]), x["b"], x["c"], num(x["p"]),
+                            num(x["diff"]), num(x["diff_lo"]), num(x["diff_hi"]), num(x["ess"]), num(x["baseline_ess"])])
+    return out.getvalue()
+
+
+def curve_records(readings, records):
+    """The stage each reading shows on the curve: R0's shipped table, a confirmation where one is
+    committed, else the screening."""
+    out = []
+    for rid, _, _, _ in readings:
+        for stage in ("shipped", "confirmation", "screening"):
+            if (rid, stage) in records:
+                out.append(records[(rid, stage)])
+                break
+    return out
+
+
+def spec_points(readings, records):
+    order = {rid: k for k, (rid, _, _, _) in enumerate(readings)}
+    pts = []
+    for rec in curve_records(readings, records):
+        for row in rec["rows"]:
+            x = row["pairs"][0]
+            pts.append({"reading": rec["reading"], "stage": rec["stage"], "filled": int(rec["stage"] != "screening"),
+                        "row": row["index"], "label": row["label"], "diff": x["diff"], "lo": x["diff_lo"],
+                        "hi": x["diff_hi"]})
+    pts.sort(key=lambda p: (p["diff"], order[p["reading"]], p["row"]))
+    for k, p in enumerate(pts):
+        p["rank"] = k + 1
+    return pts
+
+
+def spec_csv(points):
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(SPEC_COLUMNS)
+    for p in points:
+        w.writerow([p["rank"], p["reading"], p["stage"], p["filled"], p["row"], p["label"], num(p["diff"]),
+                    num(p["lo"]), num(p["hi"])])
+    return out.getvalue()
+
+
+def knob_label(rid, knobs):
+    settings, rechoose = knobs
+    if not settings:
+        return f"{rid}: as shipped"
+    return f"{rid}: " + ", ".join(f"{k} = {v}" for k, v in settings.items()) + ("; N, λ re-chosen" if rechoose else "")
+
+
+def spec_png(readings, records, points, row_labels):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    matplotlib.rcParams.update(matplotlib.rcParamsDefault)
+    matplotlib.rcParams["font.family"] = "DejaVu Sans"
+    present = [(rid, s) for rid, _, _, s in readings]
+    knobs = [knob_label(rid, s) for rid, s in present] + [f"row {i}: {lab}" for i, lab in enumerate(row_labels)]
+    nk = len(knobs)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True,
+                                      gridspec_kw={"height_ratios": [3, 2.2], "hspace": 0.06})
+    xs = [p["rank"] for p in points]
+    top.axhline(0.0, color="0.5", linewidth=0.8)
+    for p in points:
+        top.errorbar([p["rank"]], [p["diff"]], yerr=[[p["diff"] - p["lo"]], [p["hi"] - p["diff"]]], fmt="none",
+                     ecolor="0.35", elinewidth=1.0, capsize=2)
+        top.plot([p["rank"]], [p["diff"]], marker="o", markersize=6, linestyle="none", color="black",
+                 markerfacecolor="black" if p["filled"] else "white")
+    top.set_ylabel("new − old success rate\n(percentage points, Newcombe 95 % CI)")
+    top.set_title("Table I multiverse: specification curve of new − old\n"
+                  "filled: shipped (R0) or confirmation; hollow: screening (25 trials)")
+    top.grid(axis="y", color="0.9")
+    rid_row = {rid: k for k, (rid, _) in enumerate(present)}
+    for p in points:
+        face = "black" if p["filled"] else "white"
+        for y in (rid_row[p["reading"]], len(present) + p["row"]):
+            bottom.plot([p["rank"]], [y], marker="o", markersize=5, linestyle="none", color="black",
+                        markerfacecolor=face)
+    bottom.axhline(len(present) - 0.5, color="0.6", linewidth=0.8)
+    bottom.set_yticks(range(nk))
+    bottom.set_yticklabels(knobs, fontsize=7)
+    bottom.set_ylim(nk - 0.5, -0.5)
+    bottom.set_xlabel("points, sorted by new − old (one per reading and Table I row)")
+    bottom.grid(axis="x", color="0.93")
+    bottom.set_xlim(0.5, max(xs, default=1) + 0.5)
+    fig.subplots_adjust(left=0.27, right=0.98, top=0.91, bottom=0.08)
+    out = io.BytesIO()
+    fig.savefig(out, format="png", dpi=110,
+                metadata={"Software": None, "Comment": f"matplotlib {matplotlib.__version__}"})
+    plt.close(fig)
+    return out.getvalue()
+
+
+def png_comment(data):
+    """The "Comment" tEXt chunk of a PNG, or None."""
+    pos = 8
+    while pos + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"tEXt":
+            key, _, value = body.partition(b"\0")
+            if key == b"Comment":
+                return value.decode("latin-1")
+        elif kind == b"zTXt":
+            key, _, rest = body.partition(b"\0")
+            if key == b"Comment":
+                return zlib.decompress(rest[1:]).decode("latin-1")
+        pos += 12 + length
+    return None
+
+
+def readme(gen, readings, records, points):
+    L = []
+    add = L.append
+    add("# The multiverse of Table I: results")
+    add("")
+    add("Written by `scripts/multiverse.py` from the results folders beside this file and from the shipped "
+        "Table I ([`../table1/`](../table1/report.md), reading R0); do not edit it by hand. Every number here is "
+        "recomputed from the per-trial records (`trials.csv`) by `tests/reproduce/check_multiverse.py` "
+        "(ctest `reproduce.multiverse_records`), and each results folder's own report by "
+        "`tests/reproduce/check_report.py`. The design, its seeds and its rules are "
+        "[`../preregistration.md`](../preregistration.md) §2 and its amendment 1, fixed before any multiverse trial "
+        "ran; the experiment files are [`experiments/multiverse/`](../../../experiments/multiverse/).")
+    add("")
+    add("Machine-readable: [`results.csv`](results.csv) (every number of the tables below, one line per reading, "
+        "stage, Table I row and pair) and [`spec_curve.csv`](spec_curve.csv) (the figure's points).")
+    add("")
+    # --- readings
+    add("## The readings")
+    add("")
+    add("Every reading runs Table I's six rows with the controllers new, old, new-sg (paired with its baseline "
+        "old-sg) and old-sg; it differs from the shipped Table I (R0) only in what its line says. Readings that "
+        "do not re-choose N and λ keep R0's N = 50, λ = 2. **Screening**: 25 trials per row and controller on "
+        "seed 20171001 + index; **confirmation**: 100 trials on seed 20172001 + index. R0 is not rerun: its "
+        "numbers are the shipped table (100 trials, seed 20170101), which counts as confirmed (amendment 1).")
+    add("")
+    add("| reading | index | what changes from R0 | screening | confirmation |")
+    add("|---|---|---|---|---|")
+    status = {}
+    for rid, index, what, _ in readings:
+        if rid == "R0":
+            add(f"| R0 | – | {what} | – | shipped Table I, 100 trials, seed 20170101 (counts as confirmed) |")
+            continue
+        cells = []
+        for stage in ("screening", "confirmation"):
+            rec = records.get((rid, stage))
+            cells.append(f"{rec['trials']} trials, seed {rec['seed']}" if rec else "not committed yet")
+        add(f"| {rid} | {index} | {what} | {cells[0]} | {cells[1]} |")
+    add("")
+    # --- screening -> confirmation
+    add("## Which readings go on to confirmation")
+    add("")
+    add("The rule (pre-registration §2), applied here to the screening records: *a reading goes on to 100 trials "
+        "on fresh seeds when, in any row, new and old differ by at least 10 points or the screening McNemar p < "
+        "0.1.* (At 25 trials, 10 points are 2.5 trials: a difference of 3 trials or more.)")
+    add("")
+    add("| reading | largest \\|new − old\\| (points, row) | smallest McNemar p (row) | singled out | confirmation |")
+    add("|---|---|---|---|---|")
+    groups = {"singled": [], "pending": [], "confirmed": [], "not": [], "unscreened": [], "unsanctioned": []}
+    for rid, _, _, _ in readings[1:]:
+        scr, conf = records.get((rid, "screening")), records.get((rid, "confirmation"))
+        if scr is None:
+            groups["unscreened"].append(rid)
+            if conf is not None:
+                groups["unsanctioned"].append(rid)
+            status[rid] = "screening not committed yet"
+            add(f"| {rid} | – | – | screening not committed yet | "
+                f"{'committed (not used: no screening)' if conf else 'not committed yet'} |")
+            continue
+        hit, (gap, grow), (p, prow) = singled_out(scr)
+        if hit:
+            groups["singled"].append(rid)
+            groups["confirmed" if conf else "pending"].append(rid)
+            status[rid] = "singled out, confirmed" if conf else "singled out, not confirmed yet"
+        else:
+            groups["not"].append(rid)
+            if conf is not None:
+                groups["unsanctioned"].append(rid)
+            status[rid] = "screening only (not singled out)"
+        verdict = "yes" if hit else "no"
+        c = ("committed" if hit else "committed (not used: not singled out)") if conf else (
+            "pending" if hit else "not needed")
+        add(f"| {rid} | {gap:.0f} ({scr['rows'][grow]['label']}) | {p:.3g} ({scr['rows'][prow]['label']}) | "
+            f"{verdict} | {c} |")
+    add("")
+    add(f"- Singled out: {ids(groups['singled'])}; their confirmation committed: {ids(groups['confirmed'])}; "
+        f"pending: {ids(groups['pending'])}.")
+    add(f"- Not singled out (screening only): {ids(groups['not'])}.")
+    add(f"- Screening not committed yet: {ids(groups['unscreened'])}.")
+    if groups["unsanctioned"]:
+        add(f"- Confirmation committed but not called for by the rule (shown below, used in no finding): "
+            f"{ids(groups['unsanctioned'])}.")
+    add("")
+    # --- findings
+    counted = {"R0": records[("R0", "shipped")]}
+    for rid in groups["confirmed"]:
+        counted[rid] = records[(rid, "confirmation")]
+    verdicts = {rid: findings(rec) for rid, rec in counted.items()}
+    add("## The paper's findings across the readings")
+    add("")
+    add("The verdicts of pre-registration §2, on confirmed numbers only (R0's shipped table, and the confirmation "
+        "of each reading the rule singled out). Implemented as written:")
+    add("")
+    add("- **F1** *new succeeds more often than old as Σ_J grows*: supported when new ≥ old at the two "
+        "largest-Σ_J rows at ν = 0.25 (Σ_J = 2 and 3) with McNemar p < 0.05 in favour of new in at least one; "
+        "contradicted when old > new with p < 0.05 in either; otherwise inconclusive.")
+    add("- **F2** *with small jump noise both succeed*: supported when new and old both succeed in at least 95 % of "
+        "the trials at the mildest row (ν = 0.25, Σ_J = 1). The pre-registration gives F2 no contradiction rule: a "
+        "reading that misses it is listed as *not supported*, not as contradicting.")
+    add("- **F3** *a higher jump rate lowers both success rates*: supported when, for each of new and old, the "
+        "rate at ν = 0.5 is below the rate at ν = 0.1 (Σ_J = 2) with non-overlapping 95 % Wilson intervals; "
+        "contradicted when, for each of them, it is above with non-overlapping intervals (the reverse); "
+        "otherwise inconclusive. The evidence names each controller's outcome, so a reversal in one controller "
+        "alone is visible.")
+    add("")
+    for f in ("F1", "F2", "F3"):
+        by = {}
+        for rid in counted:
+            by.setdefault(verdicts[rid][f][0], []).append(rid)
+        kinds = ("supports", "contradicts", "inconclusive") if f != "F2" else ("supports", "not supported")
+        parts = [f"{k}: {ids(by.get(k, []))}" for k in kinds]
+        add(f"- **{f}** (confirmed numbers) — " + "; ".join(parts) + f"; not confirmed yet: {ids(groups['pending'])}; "
+            f"screening only (not singled out): {ids(groups['not'])}; screening not committed yet: "
+            f"{ids(groups['unscreened'])}.")
+    add("")
+    add(F_HEAD)
+    add("|---|---|---|---|---|")
+    for rid, rec in counted.items():
+        v = verdicts[rid]
+        add(f"| {rid} | {rec['stage']}, {rec['trials']} trials | **{v['F1'][0]}**: {v['F1'][1]} | "
+            f"**{v['F2'][0]}**: {v['F2'][1]} | **{v['F3'][0]}**: {v['F3'][1]} |")
+    add("")
+    add("**What a reading that was not singled out means for the findings.** The screening rule looks only at "
+        "new − old. A reading it did not single out had, at 25 trials per row, new and old less than 10 points "
+        "apart in every row and no McNemar p below 0.1. It is not confirmed, so by the pre-registration it enters "
+        "no finding: it neither supports nor contradicts F1, F2 or F3. That is not evidence that new and old are "
+        "equal under it: 25 paired trials per row cannot exclude differences well beyond 10 points (its intervals "
+        "are in its table below). And the rule never looks at what F2 and F3 concern, the success levels (both at "
+        "the mildest row; each controller at ν = 0.5 against ν = 0.1): a reading that was not singled out may "
+        "still bear on them, but its screening numbers are shown, not counted (the orientation table below).")
+    not_sel = [records[(rid, "screening")] for rid in groups["not"]]
+    if not_sel:
+        lo = min(x["diff_lo"] for rec in not_sel for r in rec["rows"] for x in r["pairs"][:1])
+        hi = max(x["diff_hi"] for rec in not_sel for r in rec["rows"] for x in r["pairs"][:1])
+        add(f"For the readings not singled out here ({ids(groups['not'])}), the screening's 95 % intervals for "
+            f"new − old reach from {lo:.1f} to {hi:.1f} points across the rows.")
+    add("")
+    screened_only = [rid for rid in groups["not"] + groups["pending"]]
+    if screened_only:
+        add("For orientation only, the same rules applied to the 25 screening trials of the readings not confirmed "
+            "(shown, counted in no finding; at 25 trials, supporting F1 or F3 takes large differences):")
+        add("")
+        add(F_HEAD)
+        add("|---|---|---|---|---|")
+        for rid in [r for r, _, _, _ in readings if r in screened_only]:
+            rec = records[(rid, "screening")]
+            v = findings(rec)
+            add(f"| {rid} | screening, {rec['trials']} trials; {status[rid]} | {v['F1'][0]}: {v['F1'][1]} | "
+                f"{v['F2'][0]}: {v['F2'][1]} | {v['F3'][0]}: {v['F3'][1]} |")
+        add("")
+    # --- figure
+    add("## Specification curve")
+    add("")
+    add("![Specification curve of new − old](spec_curve.png)")
+    add("")
+    add("One point per reading and Table I row: new − old in percentage points with its Newcombe 95 % interval, "
+        "sorted by the difference. Each reading shows its confirmation where one is committed, else its screening "
+        "(R0: the shipped table). Filled: shipped or confirmation (100 trials); hollow: screening (25 trials). "
+        "Beneath, each column marks the point's reading (what it changes) and its Table I row. The numbers are "
+        f"[`spec_curve.csv`](spec_curve.csv). Points: {len(points)}; of them below zero (old ahead): "
+        f"{sum(p['diff'] < 0 for p in points)}, at zero: {sum(p['diff'] == 0 for p in points)}, above zero: "
+        f"{sum(p['diff'] > 0 for p in points)}; intervals wholly below zero: {sum(p['hi'] < 0 for p in points)}, "
+        f"wholly above zero: {sum(p['lo'] > 0 for p in points)}.")
+    add("")
+    # --- per-reading tables
+    add("## The numbers, per reading")
+    add("")
+    add("Success counts under the table's rule with Wilson 95 % intervals (as proportions); new − old (and new-sg − "
+        "old-sg) in percentage points with Newcombe's 95 % interval for paired proportions; the exact two-sided "
+        "McNemar test on the trials paired by index (b: only the first succeeded, c: only the second); the median "
+        "over trials of each episode's median ESS, in % of M. The stage of every number is in the heading above "
+        "its table.")
+    add("")
+    for rec in ordered_records(readings, records):
+        rid, stage = rec["reading"], rec["stage"]
+        rel = "../table1/" if rid == "R0" else f"{rec['folder'].parent.name}/{rec['folder'].name}/"
+        if stage == "shipped":
+            label = "shipped Table I, counts as confirmed"
+        elif stage == "screening":
+            label = status[rid]
+        else:
+            label = "used in the findings" if rid in groups["confirmed"] else "not used in the findings"
+        add(f"### {rid}: {stage}, {rec['trials']} trials, seed {rec['seed']} — {label}")
+        add("")
+        add(f"Records: [`{rel}`]({rel}report.md).")
+        add("")
+        add(TABLE_HEAD)
+        for row in rec["rows"]:
+            add(table_line(rec, row))
+        add("")
+    add("## How the numbers are computed")
+    add("")
+    add("Taken from each folder's `summary.json` (computed by `mppi-jump reproduce`): success counts, Wilson 95 % "
+        "intervals, the McNemar b, c and exact p, and the median ESS (the middle entry of `ess_percent`, which holds "
+        "the 10th, 50th and 90th percentiles over the trials of 100 · ess_median / samples). Computed by "
+        "`scripts/multiverse.py`: the paired difference new − old = (b − c)/n and its 95 % interval by Newcombe "
+        "(1998, Statistics in Medicine 17:2635–2650), method 10: with a = both succeed, d = neither, n trials, "
+        "p₁ = (a + b)/n, p₂ = (a + c)/n, Wilson intervals (l₁, u₁), (l₂, u₂), and φ = the phi coefficient of the "
+        "paired table with Newcombe's correction (ad − bc − n/2 in its numerator when ad − bc > n/2, 0 when 0 ≤ "
+        "ad − bc ≤ n/2), L = θ − √((p₁ − l₁)² − 2φ(p₁ − l₁)(u₂ − p₂) + (u₂ − p₂)²), U = θ + √((u₁ − p₁)² − "
+        "2φ(u₁ − p₁)(p₂ − l₂) + (p₂ − l₂)²).")
+    add("")
+    return "\n".join(L)
+
+
+def ids(xs):
+    return ", ".join(xs) if xs else "none"
+
+
+def build(page, r0):
+    gen, readings, records = load(page, r0)
+    points = spec_points(readings, records)
+    row_labels = [r["label"] for r in records[("R0", "shipped")]["rows"]]
+    return {
+        "results.csv": results_csv(readings, records).encode(),
+        "spec_curve.csv": spec_csv(points).encode(),
+        "spec_curve.png": spec_png(readings, records, points, row_labels),
+        "README.md": readme(gen, readings, records, points).encode(),
+    }
+
+
+def main(argv):
+    check = "--check" in argv
+    page = ROOT / "docs" / "reproduction" / "multiverse"
+    r0 = ROOT / "docs" / "reproduction" / "table1"
+    args = [a for a in argv if a != "--check"]
+    while args:
+        if args[0] in ("--page", "--r0") and len(args) > 1:
+            if args[0] == "--page":
+                page = pathlib.Path(args[1]).resolve()
+            else:
+                r0 = pathlib.Path(args[1]).resolve()
+            args = args[2:]
+        else:
+            print(__doc__.split("\n\n")[1], file=sys.stderr)
+            return 2
+    try:
+        outputs = build(page, r0)
+    except Stop as e:
+        print(f"multiverse.py: {e}", file=sys.stderr)
+        return 1
+    bad = 0
+    for name, data in outputs.items():
+        path = page / name
+        if not check:
+            page.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+            continue
+        if not path.exists():
+            print(f"{path}: missing (run scripts/multiverse.py)", file=sys.stderr)
+            bad += 1
+            continue
+        old = path.read_bytes()
+        if name.endswith(".png"):
+            drawn, here = png_comment(old), png_comment(data)
+            if drawn != here:
+                print(f"{path}: not compared (drawn by {drawn}, this is {here}); spec_curve.csv holds its numbers")
+                continue
+        if old != data:
+            print(f"{path}: differs from what scripts/multiverse.py writes", file=sys.stderr)
+            bad += 1
+    if check:
+        print(f"multiverse.py --check: {len(outputs)} file(s), {bad} differing")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

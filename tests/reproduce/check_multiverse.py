@@ -1,0 +1,503 @@
+#!/usr/bin/env python3
+"""Recomputes every number of the multiverse page (docs/reproduction/multiverse/) from the
+per-trial records.
+
+Usage: check_multiverse.py [--page DIR] [--r0 DIR]     check the page (default: the committed one)
+       check_multiverse.py --planted [--page DIR] [--r0 DIR]
+                                                       plant three faults in copies and require
+                                                       each to be caught (and the clean copy to pass)
+
+Independent of scripts/multiverse.py (it imports nothing of it): from each results folder's
+trials.csv (R0: docs/reproduction/table1), trial by trial, it counts the successes, the
+discordant pairs b and c (new vs old, new-sg vs old-sg), and recomputes the Wilson intervals, the
+exact McNemar p, the median ESS (100 ess_median/samples, Hyndman-Fan type 7 median over trials)
+and Newcombe's 1998 interval for the paired difference (its own copy of method 10, checked first
+against published results). Then it compares them with every line of results.csv and
+spec_curve.csv, applies the pre-registration's screening rule and F1-F3 verdicts
+(docs/reproduction/preregistration.md §2) itself, and requires the README to hold each table
+line, list and count it derives. Each results folder's own report is checked by
+check_report.py's check_experiment. The Wilson, McNemar and quantile functions are
+check_report.py's; the reading ids, indices and descriptions are experiments/multiverse/
+generate.py's READINGS (no arithmetic).
+
+With no results folder committed the page holds R0 alone; that is checked the same way.
+"""
+import csv
+import importlib.util
+import io
+import json
+import math
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+sys.path.insert(0, str(HERE))
+import check_report  # noqa: E402  (Wilson, McNemar, quantile, check_experiment)
+
+TOL = 1e-9  # relative (numbers from summary.json, the engine's, against this file's)
+
+
+def generate_readings():
+    spec = importlib.util.spec_from_file_location("multiverse_generate", ROOT / "experiments" / "multiverse" / "generate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.READINGS
+
+
+# --- Newcombe (1998), method 10, written again from the paper's definitions ---------------------
+def paired_interval(table):
+    """table = (both, first only, second only, neither). 95 % interval for P(first) - P(second)."""
+    both, only1, only2, neither = table
+    n = sum(table)
+    x1, x2 = both + only1, both + only2
+    w1, w2 = check_report.wilson(x1, n), check_report.wilson(x2, n)
+    r1, r2 = x1 / n, x2 / n
+    margins = x1 * (n - x1) * x2 * (n - x2)
+    cross = both * neither - only1 * only2
+    if margins == 0:
+        corr = 0.0
+    elif cross > n / 2:
+        corr = (cross - n / 2) / math.sqrt(margins)
+    elif cross >= 0:
+        corr = 0.0
+    else:
+        corr = cross / math.sqrt(margins)
+    est = (only1 - only2) / n
+    down1, up1 = r1 - w1[0], w1[1] - r1
+    down2, up2 = r2 - w2[0], w2[1] - r2
+    low = est - math.sqrt(max(0.0, down1 * down1 + up2 * up2 - 2 * corr * down1 * up2))
+    high = est + math.sqrt(max(0.0, up1 * up1 + down2 * down2 - 2 * corr * up1 * down2))
+    return est, low, high
+
+
+# Published results (95 %), as the R package ratesci's tests quote them (tests/testthat/test3.R,
+# its MOVER_newc method, which it names Newcombe's method 10): Newcombe (1998)'s example
+# (a, b, c, d) = (20, 12, 2, 16), method 10: 0.0562 to 0.3292; Fagerland, Lydersen & Laake
+# (2014, Statistics in Medicine 33:2850)'s airway example (1, 1, 7, 12), the Newcombe
+# square-and-add interval: -0.507 to -0.026; Tang et al. (2010)'s example (8, 3, 1, 2): -0.1574
+# to 0.4136. (Without the correction of φ, Newcombe's example gives 0.0618 to 0.3242, which the
+# same tests quote as his method 8: the correction is what these numbers test.)
+PUBLISHED = [((20, 12, 2, 16), 4, (0.0562, 0.3292)), ((1, 1, 7, 12), 3, (-0.507, -0.026)),
+             ((8, 3, 1, 2), 4, (-0.1574, 0.4136))]
+
+
+def check_newcombe(fail):
+    for table, digits, (lo, hi) in PUBLISHED:
+        _, L, U = paired_interval(table)
+        if (round(L, digits), round(U, digits)) != (lo, hi):
+            fail(f"Newcombe interval of {table}: ({L:.6f}, {U:.6f}), published ({lo}, {hi})")
+
+
+# --- Records ----------------------------------------------------------------------------------
+def read_trials_csv(folder, K):
+    """{(row, controller): [(success, ESS in % of M, row label)] for trials 0..K-1}."""
+    got = {}
+    with open(folder / "trials.csv", encoding="utf-8", newline="") as f:
+        for r in csv.DictReader(f):
+            t = int(r["trial"])
+            if t >= K:
+                continue
+            key = (int(r["row"]), r["controller"])
+            got.setdefault(key, {})[t] = (r["success"] == "1", 100 * float(r["ess_median"]) / float(r["samples"]),
+                                          r["label"])
+    out = {}
+    for key, by in got.items():
+        if sorted(by) != list(range(K)):
+            raise ValueError(f"{folder}/trials.csv: row {key[0]} {key[1]} lacks trials of 0..{K - 1}")
+        out[key] = [by[t] for t in range(K)]
+    return out
+
+
+def recompute(folder, K, nrows):
+    recs = read_trials_csv(folder, K)
+    rows = []
+    for i in range(nrows):
+        label = recs[(i, "new")][0][2]
+        pairs = []
+        for first, second in (("new", "old"), ("new-sg", "old-sg")):
+            u, v = recs[(i, first)], recs[(i, second)]
+            s1, s2 = sum(x[0] for x in u), sum(x[0] for x in v)
+            both = sum(x[0] and y[0] for x, y in zip(u, v))
+            only1 = sum(x[0] and not y[0] for x, y in zip(u, v))
+            only2 = sum(y[0] and not x[0] for x, y in zip(u, v))
+            neither = K - both - only1 - only2
+            _, lo, hi = paired_interval((both, only1, only2, neither))
+            pairs.append({"first": first, "second": second, "s1": s1, "s2": s2, "w1": check_report.wilson(s1, K),
+                          "w2": check_report.wilson(s2, K), "b": only1, "c": only2,
+                          "p": check_report.mcnemar(only1, only2), "d": 100 * (only1 - only2) / K, "lo": 100 * lo, "hi": 100 * hi,
+                          "e1": check_report.quantile([x[1] for x in u], 0.5),
+                          "e2": check_report.quantile([x[1] for x in v], 0.5)})
+        rows.append({"i": i, "label": label, "pairs": pairs})
+    return rows
+
+
+# --- The rules of §2, written again -------------------------------------------------------------
+def screen(rows, K):
+    """(goes on to confirmation, (largest gap in points, its row), (smallest p, its row))."""
+    gaps = [(abs(r["pairs"][0]["s1"] - r["pairs"][0]["s2"]), r["i"]) for r in rows]
+    gap = sorted(gaps, key=lambda g: (-g[0], g[1]))[0]
+    ps = sorted((r["pairs"][0]["p"], r["i"]) for r in rows)[0]
+    goes = any(100 * g / K >= 10 - 1e-12 for g, _ in gaps) or any(r["pairs"][0]["p"] < 0.1 for r in rows)
+    return goes, (100 * gap[0] / K, gap[1]), ps
+
+
+def wf(w):
+    return f"[{w[0]:.2f}, {w[1]:.2f}]"
+
+
+def verdicts(rows, K):
+    x2, x3 = rows[2]["pairs"][0], rows[3]["pairs"][0]
+    old_wins = [x for x in (x2, x3) if x["s2"] > x["s1"] and x["p"] < 0.05]
+    new_wins = [x for x in (x2, x3) if x["s1"] > x["s2"] and x["p"] < 0.05]
+    if old_wins:
+        f1 = "contradicts"
+    elif x2["s1"] >= x2["s2"] and x3["s1"] >= x3["s2"] and new_wins:
+        f1 = "supports"
+    else:
+        f1 = "inconclusive"
+    e1 = "; ".join(f"{rows[k]['label']}: new {x['s1']}/{K} vs old {x['s2']}/{K}, p = {x['p']:.3g}" for k, x in ((2, x2), (3, x3)))
+    m = rows[0]["pairs"][0]
+    f2 = "supports" if m["s1"] / K >= 0.95 - 1e-12 and m["s2"] / K >= 0.95 - 1e-12 else "not supported"
+    e2 = f"{rows[0]['label']}: new {m['s1']}/{K}, old {m['s2']}/{K}"
+    high, low = rows[5]["pairs"][0], rows[4]["pairs"][0]
+    outcome = []
+    for name, s, w in (("new", "s1", "w1"), ("old", "s2", "w2")):
+        if high[s] < low[s] and high[w][1] < low[w][0]:
+            outcome.append((name, "lower, apart", s, w))
+        elif high[s] > low[s] and low[w][1] < high[w][0]:
+            outcome.append((name, "higher, apart", s, w))
+        else:
+            outcome.append((name, "overlapping", s, w))
+    kinds = {o[1] for o in outcome}
+    f3 = "supports" if kinds == {"lower, apart"} else "contradicts" if kinds == {"higher, apart"} else "inconclusive"
+    e3 = "; ".join(f"{name}: {high[s]}/{K} {wf(high[w])} vs {low[s]}/{K} {wf(low[w])}, {o}" for name, o, s, w in outcome)
+    return {"F1": (f1, e1), "F2": (f2, e2), "F3": (f3, e3)}
+
+
+def names(xs):
+    return ", ".join(xs) if xs else "none"
+
+
+# --- The check ----------------------------------------------------------------------------------
+def run(page, r0):
+    failures = []
+    fail = failures.append
+    check_newcombe(fail)
+    readings = generate_readings()
+    order = ["R0"] + [r[0] for r in readings]
+    t1 = json.load(open(ROOT / "experiments" / "table1.json", encoding="utf-8"))
+    nrows = len(t1["rows"])
+    stages = {}  # (reading, stage) -> (folder, K, seed, rows)
+    try:
+        stages[("R0", "shipped")] = (r0, t1["trials"], t1["seed"], recompute(r0, t1["trials"], nrows))
+    except (KeyError, ValueError, OSError) as x:
+        fail(f"{r0}: records unreadable ({x!r})")
+        return failures
+    check_report.WITHOUT_TRAJECTORIES = True
+    for rid, index, _, _, _ in readings:
+        for stage in ("screening", "confirmation"):
+            file = ROOT / "experiments" / "multiverse" / f"table1-{rid}-{stage}.json"
+            e = json.load(open(file, encoding="utf-8"))
+            folder = page / f"table1-{rid}-{stage}" / e["name"]
+            if not folder.parent.exists():
+                continue
+            if not (folder / "report.md").exists():
+                fail(f"{folder}: no report.md")
+                continue
+            before = len(check_report.failures)
+            check_report.check_experiment(str(folder))
+            failures.extend(f"check_report: {x}" for x in check_report.failures[before:])
+            expected_seed = (20171001 if stage == "screening" else 20172001) + index
+            if e["seed"] != expected_seed:
+                fail(f"{file}: seed {e['seed']} != {expected_seed}")
+            try:
+                stages[(rid, stage)] = (folder, e["trials"], e["seed"], recompute(folder, e["trials"], nrows))
+            except (KeyError, ValueError, OSError) as x:
+                fail(f"{folder}: records unreadable ({x!r})")
+
+    # results.csv, line by line.
+    expected = []
+    for rid in order:
+        for stage in ("shipped", "screening", "confirmation"):
+            if (rid, stage) not in stages:
+                continue
+            _, K, seed, rows = stages[(rid, stage)]
+            for r in rows:
+                for x in r["pairs"]:
+                    expected.append({"reading": rid, "stage": stage, "trials": K, "seed": seed, "row": r["i"],
+                                     "label": r["label"], "controller": x["first"], "baseline": x["second"],
+                                     "successes": x["s1"], "baseline_successes": x["s2"], "rate": x["s1"] / K,
+                                     "baseline_rate": x["s2"] / K, "wilson_lo": x["w1"][0], "wilson_hi": x["w1"][1],
+                                     "baseline_wilson_lo": x["w2"][0], "baseline_wilson_hi": x["w2"][1],
+                                     "mcnemar_b": x["b"], "mcnemar_c": x["c"], "mcnemar_p": x["p"],
+                                     "diff_pp": x["d"], "diff_lo_pp": x["lo"], "diff_hi_pp": x["hi"],
+                                     "ess_median_pct": x["e1"], "baseline_ess_median_pct": x["e2"]})
+    compare_csv(page / "results.csv", expected, fail)
+
+    # The readings' table.
+    lines = ["| R0 | – | nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the ESS-rule "
+             f"calibration's N = 50, λ = 2) | – | shipped Table I, {t1['trials']} trials, seed {t1['seed']} (counts as "
+             "confirmed) |"]
+    for rid, index, what, _, _ in readings:
+        cells = [f"{stages[(rid, st)][1]} trials, seed {stages[(rid, st)][2]}" if (rid, st) in stages else "not committed yet"
+                 for st in ("screening", "confirmation")]
+        lines.append(f"| {rid} | {index} | {what} | {cells[0]} | {cells[1]} |")
+
+    # The screening rule.
+    singled, pending, confirmed, not_singled, unscreened, unsanctioned = [], [], [], [], [], []
+    screen_lines = []
+    status = {}
+    for rid in order[1:]:
+        scr, conf = stages.get((rid, "screening")), stages.get((rid, "confirmation"))
+        if scr is None:
+            unscreened.append(rid)
+            if conf:
+                unsanctioned.append(rid)
+            status[rid] = "screening not committed yet"
+            screen_lines.append(f"| {rid} | – | – | screening not committed yet | "
+                                f"{'committed (not used: no screening)' if conf else 'not committed yet'} |")
+            continue
+        goes, (gap, grow), (p, prow) = screen(scr[3], scr[1])
+        labels = [r["label"] for r in scr[3]]
+        if goes:
+            singled.append(rid)
+            (confirmed if conf else pending).append(rid)
+            status[rid] = "singled out, confirmed" if conf else "singled out, not confirmed yet"
+            c = "committed" if conf else "pending"
+        else:
+            not_singled.append(rid)
+            status[rid] = "screening only (not singled out)"
+            c = "committed (not used: not singled out)" if conf else "not needed"
+            if conf:
+                unsanctioned.append(rid)
+        screen_lines.append(f"| {rid} | {gap:.0f} ({labels[grow]}) | {p:.3g} ({labels[prow]}) | "
+                            f"{'yes' if goes else 'no'} | {c} |")
+    lines += screen_lines
+    lines.append(f"- Singled out: {names(singled)}; their confirmation committed: {names(confirmed)}; "
+                 f"pending: {names(pending)}.")
+    lines.append(f"- Not singled out (screening only): {names(not_singled)}.")
+    lines.append(f"- Screening not committed yet: {names(unscreened)}.")
+    if unsanctioned:
+        lines.append(f"- Confirmation committed but not called for by the rule (shown below, used in no finding): "
+                     f"{names(unsanctioned)}.")
+
+    # The findings, on confirmed numbers only.
+    counted = [("R0", "shipped")] + [(rid, "confirmation") for rid in confirmed]
+    v = {rid: verdicts(stages[(rid, st)][3], stages[(rid, st)][1]) for rid, st in counted}
+    for f in ("F1", "F2", "F3"):
+        kinds = ("supports", "contradicts", "inconclusive") if f != "F2" else ("supports", "not supported")
+        parts = [f"{k}: {names([rid for rid, _ in counted if v[rid][f][0] == k])}" for k in kinds]
+        lines.append(f"- **{f}** (confirmed numbers) — " + "; ".join(parts) + f"; not confirmed yet: {names(pending)}; "
+                     f"screening only (not singled out): {names(not_singled)}; screening not committed yet: "
+                     f"{names(unscreened)}.")
+    for rid, st in counted:
+        K = stages[(rid, st)][1]
+        lines.append(f"| {rid} | {st}, {K} trials | **{v[rid]['F1'][0]}**: {v[rid]['F1'][1]} | "
+                     f"**{v[rid]['F2'][0]}**: {v[rid]['F2'][1]} | **{v[rid]['F3'][0]}**: {v[rid]['F3'][1]} |")
+    if not_singled:
+        lo = min(r["pairs"][0]["lo"] for rid in not_singled for r in stages[(rid, "screening")][3])
+        hi = max(r["pairs"][0]["hi"] for rid in not_singled for r in stages[(rid, "screening")][3])
+        lines.append(f"For the readings not singled out here ({names(not_singled)}), the screening's 95 % intervals "
+                     f"for new − old reach from {lo:.1f} to {hi:.1f} points across the rows.")
+    for rid in order[1:]:
+        if rid in not_singled or rid in pending:
+            _, K, _, rows = stages[(rid, "screening")]
+            w = verdicts(rows, K)
+            lines.append(f"| {rid} | screening, {K} trials; {status[rid]} | {w['F1'][0]}: {w['F1'][1]} | "
+                         f"{w['F2'][0]}: {w['F2'][1]} | {w['F3'][0]}: {w['F3'][1]} |")
+
+    # The specification curve: each reading's confirmation if committed, else its screening.
+    points = []
+    for rid in order:
+        for st in ("shipped", "confirmation", "screening"):
+            if (rid, st) in stages:
+                for r in stages[(rid, st)][3]:
+                    x = r["pairs"][0]
+                    points.append({"reading": rid, "stage": st, "filled": int(st != "screening"), "row": r["i"],
+                                   "label": r["label"], "diff_pp": x["d"], "diff_lo_pp": x["lo"], "diff_hi_pp": x["hi"]})
+                break
+    points.sort(key=lambda q: (q["diff_pp"], order.index(q["reading"]), q["row"]))
+    for k, q in enumerate(points):
+        q["rank"] = k + 1
+    compare_csv(page / "spec_curve.csv", points, fail)
+    lines.append(f"[`spec_curve.csv`](spec_curve.csv). Points: {len(points)}; of them below zero (old ahead): "
+                 f"{sum(q['diff_pp'] < 0 for q in points)}, at zero: {sum(q['diff_pp'] == 0 for q in points)}, above "
+                 f"zero: {sum(q['diff_pp'] > 0 for q in points)}; intervals wholly below zero: "
+                 f"{sum(q['diff_hi_pp'] < 0 for q in points)}, wholly above zero: {sum(q['diff_lo_pp'] > 0 for q in points)}.")
+
+    # The per-reading tables.
+    for rid in order:
+        for st in ("shipped", "screening", "confirmation"):
+            if (rid, st) not in stages:
+                continue
+            _, K, seed, rows = stages[(rid, st)]
+            if st == "shipped":
+                what = "shipped Table I, counts as confirmed"
+            elif st == "screening":
+                what = status[rid]
+            else:
+                what = "used in the findings" if rid in confirmed else "not used in the findings"
+            lines.append(f"### {rid}: {st}, {K} trials, seed {seed} — {what}")
+            for r in rows:
+                cells = [r["label"]]
+                for x in r["pairs"]:
+                    cells += [f"{x['s1']}/{K} {wf(x['w1'])}", f"{x['s2']}/{K} {wf(x['w2'])}",
+                              f"{x['d']:.1f} [{x['lo']:.1f}, {x['hi']:.1f}]", f"{x['b']}, {x['c']}, {x['p']:.3g}",
+                              f"{x['e1']:.3g} / {x['e2']:.3g}"]
+                lines.append("| " + " | ".join(cells) + " |")
+
+    readme = page / "README.md"
+    if not readme.exists():
+        fail(f"{readme}: missing")
+    else:
+        text = readme.read_text(encoding="utf-8")
+        have = text.split("\n")
+        for line in lines:
+            if not any(line == h or (not line.startswith("|") and line in h) for h in have):
+                fail(f"{readme}: lacks the line {line!r}")
+        # Every reading's table has as many data lines as Table I has rows, and no other numbers.
+        for rid, st in stages:
+            head = next((k for k, h in enumerate(have) if h.startswith(f"### {rid}: {st}, ")), None)
+            if head is None:
+                continue
+            block = []
+            for h in have[head + 1:]:
+                if h.startswith("#"):
+                    break
+                if h.startswith("| ") and not h.startswith("| row |"):
+                    block.append(h)
+            if len(block) != nrows:
+                fail(f"{readme}: {rid} {st}'s table has {len(block)} data lines, not {nrows}")
+    return failures
+
+
+def compare_csv(path, expected, fail):
+    if not path.exists():
+        fail(f"{path}: missing")
+        return
+    with open(path, encoding="utf-8", newline="") as f:
+        got = list(csv.DictReader(f))
+    if len(got) != len(expected):
+        fail(f"{path}: {len(got)} lines, expected {len(expected)}")
+    for k, (g, e) in enumerate(zip(got, expected)):
+        if set(g) != set(e):
+            fail(f"{path}: columns {sorted(g)} != {sorted(e)}")
+            return
+        for col, want in e.items():
+            have = g[col]
+            if isinstance(want, float):
+                try:
+                    h = float(have)
+                except ValueError:
+                    fail(f"{path} line {k + 2} {col}: {have!r} is not a number")
+                    continue
+                if abs(h - want) > TOL * max(1.0, abs(h), abs(want)):
+                    fail(f"{path} line {k + 2} {col}: {have} != recomputed {want!r}")
+            elif str(want) != have:
+                fail(f"{path} line {k + 2} {col}: {have!r} != recomputed {want!r}")
+
+
+# --- Planted faults ---------------------------------------------------------------------------
+def planted(page, r0):
+    """Copies the page and R0's records, plants one fault per copy, and requires each to fail
+    (this checker, and scripts/multiverse.py --check where the fault is in its outputs)."""
+    ok = True
+    script = ROOT / "scripts" / "multiverse.py"
+
+    def fresh(tmp):
+        p, q = tmp / "multiverse", tmp / "table1"
+        shutil.copytree(page, p)
+        shutil.copytree(r0, q)
+        return p, q
+
+    def page_check(p, q):
+        return subprocess.run([sys.executable, str(script), "--check", "--page", str(p), "--r0", str(q)],
+                              capture_output=True, text=True).returncode
+
+    with tempfile.TemporaryDirectory() as d:
+        tmp = pathlib.Path(d)
+        # 0. The clean copy passes both.
+        p, q = fresh(tmp / "clean")
+        f, rc = run(p, q), page_check(p, q)
+        print(f"clean copy: {len(f)} failure(s), multiverse.py --check exit {rc}")
+        ok &= not f and rc == 0
+        # 1. A count in results.csv.
+        p, q = fresh(tmp / "count")
+        rows = list(csv.reader(open(p / "results.csv", encoding="utf-8", newline="")))
+        k = rows[0].index("successes")
+        row = rows[1]
+        row[k] = str(int(row[k]) - 1)
+        write_csv(p / "results.csv", rows)
+        f, rc = run(p, q), page_check(p, q)
+        print(f"results.csv line 2's successes {int(row[k]) + 1} -> {row[k]}: {len(f)} failure(s) "
+              f"(first: {f[0] if f else '-'}), multiverse.py --check exit {rc}")
+        ok &= bool(f) and rc == 1
+        # 2. One trial's success in trials.csv (a multiverse folder's if there is one, else R0's).
+        p, q = fresh(tmp / "trial")
+        folders = sorted(x.parent for x in p.glob("*/*/trials.csv")) or [q]
+        target = folders[0] / "trials.csv"
+        rows = list(csv.reader(open(target, encoding="utf-8", newline="")))
+        head = rows[0]
+        r = next(r for r in rows[1:] if r[head.index("controller")] == "new" and r[head.index("trial")] == "0")
+        s = head.index("success")
+        r[s] = "0" if r[s] == "1" else "1"
+        write_csv(target, rows)
+        f = run(p, q)
+        print(f"{target.relative_to(tmp / 'trial')}: new's trial 0 of row {r[0]} flipped: {len(f)} failure(s) "
+              f"(first: {f[0] if f else '-'})")
+        ok &= bool(f)
+        # 3. A McNemar p in the README's first table.
+        p, q = fresh(tmp / "readme")
+        text = (p / "README.md").read_text(encoding="utf-8").split("\n")
+        n = next(k for k, h in enumerate(text) if h.startswith("| row |")) + 2
+        cells = text[n].split(" | ")
+        b, c, pv = cells[4].split(", ")
+        cells[4] = f"{b}, {c}, {'0.5' if pv != '0.5' else '0.25'}"
+        text[n] = " | ".join(cells)
+        (p / "README.md").write_text("\n".join(text), encoding="utf-8")
+        f, rc = run(p, q), page_check(p, q)
+        print(f"README.md: a p {pv} -> {cells[4].split(', ')[2]}: {len(f)} failure(s) (first: {f[0] if f else '-'}), "
+              f"multiverse.py --check exit {rc}")
+        ok &= bool(f) and rc == 1
+    print("planted faults: " + ("each caught" if ok else "NOT ALL CAUGHT (or the clean copy failed)"))
+    return 0 if ok else 1
+
+
+def write_csv(path, rows):
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(rows)
+    path.write_text(out.getvalue(), encoding="utf-8")
+
+
+def main(argv):
+    page = ROOT / "docs" / "reproduction" / "multiverse"
+    r0 = ROOT / "docs" / "reproduction" / "table1"
+    plant = False
+    args = list(argv)
+    while args:
+        if args[0] == "--planted":
+            plant, args = True, args[1:]
+        elif args[0] in ("--page", "--r0") and len(args) > 1:
+            if args[0] == "--page":
+                page = pathlib.Path(args[1]).resolve()
+            else:
+                r0 = pathlib.Path(args[1]).resolve()
+            args = args[2:]
+        else:
+            sys.exit(__doc__.split("\n\n")[1])
+    if plant:
+        return planted(page, r0)
+    failures = run(page, r0)
+    for f in failures:
+        print("FAIL:", f)
+    n = sum(1 for _ in page.glob("*/*/report.md")) if page.exists() else 0
+    print(f"check_multiverse: R0 and {n} multiverse folder(s), {len(failures)} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
