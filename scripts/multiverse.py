@@ -697,7 +697,8 @@ def main(argv):
                 print(f"{path}: not compared (drawn by {drawn}, this is {here}); spec_curve.csv holds its numbers")
                 continue
         if old != data:
-            print(f"{path}: differs from what scripts/multiverse.py writes", file=sys.stderr)
+            print(f"{path}: differs from what scripts/multiverse.py writes (rerun it after adding or changing "
+                  "a results folder)", file=sys.stderr)
             bad += 1
     if check:
         print(f"multiverse.py --check: {len(outputs)} file(s), {bad} differing")

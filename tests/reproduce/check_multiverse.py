@@ -329,7 +329,8 @@ def run(page, r0):
                  f"zero: {sum(q['diff_pp'] > 0 for q in points)}; intervals wholly below zero: "
                  f"{sum(q['diff_hi_pp'] < 0 for q in points)}, wholly above zero: {sum(q['diff_lo_pp'] > 0 for q in points)}.")
 
-    # The per-reading tables.
+    # The per-reading tables: each under its own heading, its lines in Table I's order.
+    blocks = {}
     for rid in order:
         for st in ("shipped", "screening", "confirmation"):
             if (rid, st) not in stages:
@@ -341,14 +342,16 @@ def run(page, r0):
                 what = status[rid]
             else:
                 what = "used in the findings" if rid in confirmed else "not used in the findings"
-            lines.append(f"### {rid}: {st}, {K} trials, seed {seed} — {what}")
+            heading = f"### {rid}: {st}, {K} trials, seed {seed} — {what}"
+            lines.append(heading)
+            blocks[heading] = []
             for r in rows:
                 cells = [r["label"]]
                 for x in r["pairs"]:
                     cells += [f"{x['s1']}/{K} {wf(x['w1'])}", f"{x['s2']}/{K} {wf(x['w2'])}",
                               f"{x['d']:.1f} [{x['lo']:.1f}, {x['hi']:.1f}]", f"{x['b']}, {x['c']}, {x['p']:.3g}",
                               f"{x['e1']:.3g} / {x['e2']:.3g}"]
-                lines.append("| " + " | ".join(cells) + " |")
+                blocks[heading].append("| " + " | ".join(cells) + " |")
 
     readme = page / "README.md"
     if not readme.exists():
@@ -359,19 +362,24 @@ def run(page, r0):
         for line in lines:
             if not any(line == h or (not line.startswith("|") and line in h) for h in have):
                 fail(f"{readme}: lacks the line {line!r}")
-        # Every reading's table has as many data lines as Table I has rows, and no other numbers.
-        for rid, st in stages:
-            head = next((k for k, h in enumerate(have) if h.startswith(f"### {rid}: {st}, ")), None)
-            if head is None:
-                continue
+        # Each reading's table: exactly its recomputed lines, under its heading.
+        for heading, want in blocks.items():
+            if heading not in have:
+                continue  # reported above
             block = []
-            for h in have[head + 1:]:
+            for h in have[have.index(heading) + 1:]:
                 if h.startswith("#"):
                     break
                 if h.startswith("| ") and not h.startswith("| row |"):
                     block.append(h)
-            if len(block) != nrows:
-                fail(f"{readme}: {rid} {st}'s table has {len(block)} data lines, not {nrows}")
+            for k in range(max(len(block), len(want))):
+                got_line = block[k] if k < len(block) else "(none)"
+                want_line = want[k] if k < len(want) else "(none)"
+                if got_line != want_line:
+                    fail(f"{readme}: under {heading!r}, table line {k + 1} is {got_line!r}, recomputed {want_line!r}")
+        headings = [h for h in have if h.startswith("### R")]
+        if sorted(headings) != sorted(blocks):
+            fail(f"{readme}: reading headings {headings} != recomputed {list(blocks)}")
     return failures
 
 
@@ -382,7 +390,9 @@ def compare_csv(path, expected, fail):
     with open(path, encoding="utf-8", newline="") as f:
         got = list(csv.DictReader(f))
     if len(got) != len(expected):
-        fail(f"{path}: {len(got)} lines, expected {len(expected)}")
+        fail(f"{path}: {len(got)} lines, the records give {len(expected)} (a results folder added or removed "
+             "without rerunning scripts/multiverse.py?)")
+        return
     for k, (g, e) in enumerate(zip(got, expected)):
         if set(g) != set(e):
             fail(f"{path}: columns {sorted(g)} != {sorted(e)}")
