@@ -157,8 +157,9 @@ def stage_record(folder, rid, stage, summary, experiment):
                 "ess": x["ess_percent"][1], "baseline_ess": y["ess_percent"][1],
             })
         rows.append({"index": i, "label": row["label"], "pairs": pairs})
+    cand = summary["candidate"]
     return {"reading": rid, "stage": stage, "folder": folder, "trials": K, "seed": experiment["seed"],
-            "rows": rows}
+            "horizon": cand["horizon"], "lambda": float(cand["lambda"]), "rows": rows}
 
 
 def load(page, r0):
@@ -302,7 +303,7 @@ def num(x):
 # ----------------------------------------------------------------------------------------------
 # The outputs.
 # ----------------------------------------------------------------------------------------------
-RESULTS_COLUMNS = ["reading", "stage", "trials", "seed", "row", "label", "controller", "baseline",
+RESULTS_COLUMNS = ["reading", "stage", "trials", "seed", "horizon", "lambda", "row", "label", "controller", "baseline",
                    "successes", "baseline_successes", "rate", "baseline_rate", "wilson_lo", "wilson_hi",
                    "baseline_wilson_lo", "baseline_wilson_hi", "mcnemar_b", "mcnemar_c", "mcnemar_p",
                    "diff_pp", "diff_lo_pp", "diff_hi_pp", "ess_median_pct", "baseline_ess_median_pct"]
@@ -325,7 +326,7 @@ def results_csv(readings, records):
         K = rec["trials"]
         for row in rec["rows"]:
             for x in row["pairs"]:
-                w.writerow([rec["reading"], rec["stage"], K, rec["seed"], row["index"], row["label"], x["controller"],
+                w.writerow([rec["reading"], rec["stage"], K, rec["seed"], rec["horizon"], num(rec["lambda"]), row["index"], row["label"], x["controller"],
                             x["baseline"], x["successes"], x["baseline_successes"], num(x["successes"] / K),
                             num(x["baseline_successes"] / K), num(x["wilson"][0]), num(x["wilson"][1]),
                             num(x["baseline_wilson"][0]), num(x["baseline_wilson"][1]), x["b"], x["c"], num(x["p"]),
@@ -459,10 +460,13 @@ def readme(gen, readings, records, points):
     add("## The readings")
     add("")
     add("Every reading runs Table I's six rows with the controllers new, old, new-sg (paired with its baseline "
-        "old-sg) and old-sg; it differs from the shipped Table I (R0) only in what its line says. Readings that "
-        "do not re-choose N and λ keep R0's N = 50, λ = 2. **Screening**: 25 trials per row and controller on "
-        "seed 20171001 + index; **confirmation**: 100 trials on seed 20172001 + index. R0 is not rerun: its "
-        "numbers are the shipped table (100 trials, seed 20170101), which counts as confirmed (amendment 1).")
+        "old-sg) and old-sg (R0 has new-brownian besides, not used here). Its experiment file differs from "
+        "`experiments/table1.json` in the settings its line names, in its trials, seeds and controllers, in "
+        "drawing no Figure 1, and, but for R3 (whose calibration is the shipped one), in its calibration: readings that do not re-choose N and λ keep R0's N = 50, λ = 2 (one "
+        "candidate on one trial, which cannot change the choice). **Screening**: 25 trials per row and "
+        "controller on seed 20171001 + index; **confirmation**: 100 trials on seed 20172001 + index. R0 is not "
+        "rerun: its numbers are the shipped table (100 trials, seed 20170101), which counts as confirmed "
+        "(amendment 1). The N and λ each run used are in its table's heading.")
     add("")
     add("| reading | index | what changes from R0 | screening | confirmation |")
     add("|---|---|---|---|---|")
@@ -620,7 +624,8 @@ def readme(gen, readings, records, points):
             label = status[rid]
         else:
             label = "used in the findings" if rid in groups["confirmed"] else "not used in the findings"
-        add(f"### {rid}: {stage}, {rec['trials']} trials, seed {rec['seed']} — {label}")
+        add(f"### {rid}: {stage}, {rec['trials']} trials, seed {rec['seed']}, N = {rec['horizon']}, "
+            f"λ = {rec['lambda']:g} — {label}")
         add("")
         add(f"Records: [`{rel}`]({rel}report.md).")
         add("")

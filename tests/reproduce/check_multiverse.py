@@ -112,6 +112,14 @@ def read_trials_csv(folder, K):
     return out
 
 
+def chosen(folder, e):
+    """(N, λ) of the calibration candidate the folder's run chose (summary.json's index, which
+    check_report.py recomputes from calibration.jsonl; for R0, reproduce.committed_reports)."""
+    k = json.load(open(folder / "summary.json", encoding="utf-8"))["chosen_candidate"]
+    c = e["calibration"]["candidates"][k]
+    return c["horizon"], float(c["lambda"])
+
+
 def recompute(folder, K, nrows):
     recs = read_trials_csv(folder, K)
     rows = []
@@ -193,7 +201,8 @@ def run(page, r0):
     nrows = len(t1["rows"])
     stages = {}  # (reading, stage) -> (folder, K, seed, rows)
     try:
-        stages[("R0", "shipped")] = (r0, t1["trials"], t1["seed"], recompute(r0, t1["trials"], nrows))
+        stages[("R0", "shipped")] = (r0, t1["trials"], t1["seed"], recompute(r0, t1["trials"], nrows),
+                                     chosen(r0, t1))
     except (KeyError, ValueError, OSError) as x:
         fail(f"{r0}: records unreadable ({x!r})")
         return failures
@@ -215,7 +224,8 @@ def run(page, r0):
             if e["seed"] != expected_seed:
                 fail(f"{file}: seed {e['seed']} != {expected_seed}")
             try:
-                stages[(rid, stage)] = (folder, e["trials"], e["seed"], recompute(folder, e["trials"], nrows))
+                stages[(rid, stage)] = (folder, e["trials"], e["seed"], recompute(folder, e["trials"], nrows),
+                                        chosen(folder, e))
             except (KeyError, ValueError, OSError) as x:
                 fail(f"{folder}: records unreadable ({x!r})")
 
@@ -225,10 +235,11 @@ def run(page, r0):
         for stage in ("shipped", "screening", "confirmation"):
             if (rid, stage) not in stages:
                 continue
-            _, K, seed, rows = stages[(rid, stage)]
+            _, K, seed, rows, (N, lam) = stages[(rid, stage)]
             for r in rows:
                 for x in r["pairs"]:
-                    expected.append({"reading": rid, "stage": stage, "trials": K, "seed": seed, "row": r["i"],
+                    expected.append({"reading": rid, "stage": stage, "trials": K, "seed": seed, "horizon": N,
+                                     "lambda": lam, "row": r["i"],
                                      "label": r["label"], "controller": x["first"], "baseline": x["second"],
                                      "successes": x["s1"], "baseline_successes": x["s2"], "rate": x["s1"] / K,
                                      "baseline_rate": x["s2"] / K, "wilson_lo": x["w1"][0], "wilson_hi": x["w1"][1],
@@ -305,7 +316,7 @@ def run(page, r0):
                      f"for new − old reach from {lo:.1f} to {hi:.1f} points across the rows.")
     for rid in order[1:]:
         if rid in not_singled or rid in pending:
-            _, K, _, rows = stages[(rid, "screening")]
+            _, K, _, rows, _ = stages[(rid, "screening")]
             w = verdicts(rows, K)
             lines.append(f"| {rid} | screening, {K} trials; {status[rid]} | {w['F1'][0]}: {w['F1'][1]} | "
                          f"{w['F2'][0]}: {w['F2'][1]} | {w['F3'][0]}: {w['F3'][1]} |")
@@ -335,14 +346,14 @@ def run(page, r0):
         for st in ("shipped", "screening", "confirmation"):
             if (rid, st) not in stages:
                 continue
-            _, K, seed, rows = stages[(rid, st)]
+            _, K, seed, rows, (N, lam) = stages[(rid, st)]
             if st == "shipped":
                 what = "shipped Table I, counts as confirmed"
             elif st == "screening":
                 what = status[rid]
             else:
                 what = "used in the findings" if rid in confirmed else "not used in the findings"
-            heading = f"### {rid}: {st}, {K} trials, seed {seed} — {what}"
+            heading = f"### {rid}: {st}, {K} trials, seed {seed}, N = {N}, λ = {lam:g} — {what}"
             lines.append(heading)
             blocks[heading] = []
             for r in rows:
