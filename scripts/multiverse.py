@@ -568,16 +568,20 @@ def readme(gen, readings, records, points):
         "new − old. A reading it did not single out had, at 25 trials per row, new and old less than 10 points "
         "apart in every row and no McNemar p below 0.1. It is not confirmed, so by the pre-registration it enters "
         "no finding: it neither supports nor contradicts F1, F2 or F3. That is not evidence that new and old are "
-        "equal under it: 25 paired trials per row cannot exclude differences well beyond 10 points (its intervals "
-        "are in its table below). And the rule never looks at what F2 and F3 concern, the success levels (both at "
+        "equal under it: its 95 % intervals for new − old (in its table below) say which differences 25 paired "
+        "trials per row leave open. And the rule never looks at what F2 and F3 concern, the success levels (both at "
         "the mildest row; each controller at ν = 0.5 against ν = 0.1): a reading that was not singled out may "
         "still bear on them, but its screening numbers are shown, not counted (the orientation table below).")
     not_sel = [records[(rid, "screening")] for rid in groups["not"]]
     if not_sel:
         lo = min(x["diff_lo"] for rec in not_sel for r in rec["rows"] for x in r["pairs"][:1])
         hi = max(x["diff_hi"] for rec in not_sel for r in rec["rows"] for x in r["pairs"][:1])
+        wide = [rec["reading"] for rec in not_sel
+                if any(r["pairs"][0]["diff_lo"] < -10 or r["pairs"][0]["diff_hi"] > 10 for r in rec["rows"])]
+        who = "each of them" if len(wide) == len(not_sel) else (f"{ids(wide)} (not the others)" if wide else "none of them")
         add(f"For the readings not singled out here ({ids(groups['not'])}), the screening's 95 % intervals for "
-            f"new − old reach from {lo:.1f} to {hi:.1f} points across the rows.")
+            f"new − old reach from {lo:.1f} to {hi:.1f} points across the rows; in {who}, some row's interval "
+            "reaches past ±10 points, so a difference of the size the rule looks for is not excluded there.")
     add("")
     screened_only = [rid for rid in groups["not"] + groups["pending"]]
     if screened_only:

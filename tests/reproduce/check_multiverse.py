@@ -312,8 +312,15 @@ def run(page, r0):
     if not_singled:
         lo = min(r["pairs"][0]["lo"] for rid in not_singled for r in stages[(rid, "screening")][3])
         hi = max(r["pairs"][0]["hi"] for rid in not_singled for r in stages[(rid, "screening")][3])
+        wide = [rid for rid in not_singled
+                if any(abs(r["pairs"][0]["lo"]) > 10 and r["pairs"][0]["lo"] < 0 or r["pairs"][0]["hi"] > 10
+                       for r in stages[(rid, "screening")][3])]
+        who = ("each of them" if wide == not_singled else
+               f"{names(wide)} (not the others)" if wide else "none of them")
         lines.append(f"For the readings not singled out here ({names(not_singled)}), the screening's 95 % intervals "
-                     f"for new − old reach from {lo:.1f} to {hi:.1f} points across the rows.")
+                     f"for new − old reach from {lo:.1f} to {hi:.1f} points across the rows; in {who}, some row's "
+                     "interval reaches past ±10 points, so a difference of the size the rule looks for is not "
+                     "excluded there.")
     for rid in order[1:]:
         if rid in not_singled or rid in pending:
             _, K, _, rows, _ = stages[(rid, "screening")]
