@@ -286,7 +286,8 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   // The sampler's own jump law (issue 19's R5): the weights then target the world's (Eq. 12).
   require_nonnegative("sampler_nu_factor", c.sampler_nu_factor);
   require_positive("sampler_sigma_j_factor", c.sampler_sigma_j_factor);
-  if (!(c.sampler_nu_factor * c.nu * c.dt < 1.0)) {
+  // With a factor of 1 the sampler's rate is ν itself, checked (and named) as nu below.
+  if (c.sampler_nu_factor != 1.0 && !(c.sampler_nu_factor * c.nu * c.dt < 1.0)) {
     char text[160];
     std::snprintf(text, sizeof text, "the sampler's jump probability sampler_nu_factor·ν·Δt must be < 1 (got %.6g)",
                   c.sampler_nu_factor * c.nu * c.dt);

@@ -46,7 +46,7 @@ M = [
  ("mpc-R-lambda-1", "reference/src/mpc.cpp", "      sampler_settings.lambda);\n\n  int executed", "      1.0);\n\n  int executed", "running cost's R with lambda 1"),
  # engine/src/settings.cpp: make_mpc_settings
  ("cfg-true-sigma-c", "engine/src/settings.cpp", "s.true_noise.sigma_d = s.sampler.sigma_d;", "s.true_noise.sigma_d = c.exploration * s.sampler.sigma_d;", "true Sigma_D scaled by c"),
- ("cfg-true-sigmaj-from-d", "engine/src/settings.cpp", "s.true_noise.sigma_j = s.sampler.sigma_j;", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
+ ("cfg-true-sigmaj-from-d", "engine/src/settings.cpp", "s.true_noise.sigma_j = c.sigma_j.resolve(\"sigma_j\", system.jump_dim());", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
  ("cfg-true-nu-controller", "engine/src/settings.cpp", "s.true_noise.jump_rate = c.nu;", "s.true_noise.jump_rate = s.controller == Controller::jump_aware ? c.nu : 0.0;", "old controller's world never jumps"),
  ("cfg-true-trial-0", "engine/src/settings.cpp", "s.true_noise.trial = trial;", "s.true_noise.trial = 0;", "all trials share the disturbances"),
  ("cfg-true-seed-trial", "engine/src/settings.cpp", "s.true_noise.seed = c.seed;", "s.true_noise.seed = s.sampler.seed;", "true seed = sampler seed"),

@@ -38,6 +38,8 @@ const std::map<std::string, Value> kValues = {
     {"exploration", {1.75, "1.75"}},        {"alpha", {0.4, "0.4"}},
     {"alpha_decay", {0.6, "0.6"}},          {"alpha_offset", {5.0, "5"}},
     {"steps", {12, "12"}},                  {"iterations", {2, "2"}},
+    {"cross_term", {0.5, "0.5"}},           {"sampler_nu_factor", {0.5, "0.5"}},
+    {"sampler_sigma_j_factor", {2.0, "2"}},
 };
 
 }  // namespace
