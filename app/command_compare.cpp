@@ -26,7 +26,7 @@ struct CompareFlags {
 int run(const CompareFlags& f) {
   require_compare_trials(f.trials);
   Config base = resolve_config(f.settings);
-  const auto system = make_system(base.system);
+  const auto system = make_system(base);
   base.controller = "new";
   make_mpc_settings(base, *system);  // validate everything before any work
   const std::string& implementation = f.settings.implementation;

@@ -38,7 +38,7 @@ int run(const RunFlags& f) {
   if (f.checkpoint_every < 1)
     throw InvalidSetting("checkpoint_every", "must be >= 1 (got " + std::to_string(f.checkpoint_every) + ")");
   const Config c = resolve_config(f.settings);
-  const auto system = make_system(c.system);
+  const auto system = make_system(c);
   const MpcSettings settings = make_mpc_settings(c, *system);
   const std::string& implementation = f.settings.implementation;
   check_memory(*system, c, false, false, implementation == "reference");

@@ -26,7 +26,7 @@ int run(const SampleFlags& flags) {
   const unsigned long long iteration = parse_iteration(flags.iteration);
   require_output_named("output", output);
   const Config c = resolve_config(f);
-  const auto system = make_system(c.system);
+  const auto system = make_system(c);
   const MpcSettings settings = make_mpc_settings(c, *system);
   const NoiseStream s = noise_stream(c, settings, *system, stream);
   // The CSV (about 25 bytes a number) is bounded like memory: refused before it fills a disk.

@@ -22,7 +22,7 @@ int run(const SimulateFlags& f) {
     throw InvalidSetting("noise", "must be on or off (got " + quote_input(f.noise) + ")");
   require_output_named("output", f.output);
   const Config c = resolve_config(f.settings);
-  const auto system = make_system(c.system);
+  const auto system = make_system(c);
   std::vector<std::string> header;
   const Matrix rows = read_numeric_csv(f.controls, &header);
   if (rows.cols() != system->control_dim())

@@ -22,7 +22,7 @@ struct UpdateFlags {
 int run(const UpdateFlags& f) {
   const unsigned long long iteration = parse_iteration(f.iteration);
   const Config c = resolve_config(f.settings);
-  const auto system = make_system(c.system);
+  const auto system = make_system(c);
   const MpcSettings settings = make_mpc_settings(c, *system);
   const std::string& implementation = f.settings.implementation;
   check_memory(*system, c, true, !f.trace.empty(), implementation == "reference");

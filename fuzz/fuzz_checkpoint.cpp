@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       return;
     }
     const engine::Config c = engine::config_from_json(j["settings"]);
-    const auto system = engine::make_system(c.system);
+    const auto system = engine::make_system(c);
     const MpcSettings settings = engine::make_mpc_settings(c, *system);
     engine::check_memory(*system, c, false, false, false);
     const EpisodeCheckpoint cp = engine::checkpoint_from_json(j, engine::to_json(c), *system, c.steps, c.horizon, c.iterations,

@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto in = fuzz::input_stream(data, size);
     const nlohmann::json file = engine::parse_json(in, "fuzz.json", "config");
     const engine::Config c = engine::config_from_json(file);
-    const auto system = engine::make_system(c.system);
+    const auto system = engine::make_system(c);
     const MpcSettings settings = engine::make_mpc_settings(c, *system);
     engine::check_memory(*system, c, false, false, false);
     engine::check_memory(*system, c, true, true, true);

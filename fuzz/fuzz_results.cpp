@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (previous.is_object() && previous.contains("settings")) {
       engine::Config c = engine::config_from_json(previous["settings"]);
       c.controller = "new";
-      const auto system = engine::make_system(c.system);
+      const auto system = engine::make_system(c);
       engine::make_mpc_settings(c, *system);
       engine::check_memory(*system, c, false, false, false);
       settings = engine::to_json(c);

@@ -60,7 +60,7 @@ Resolved resolve(const std::string& settings, const System* user_system) {
   if (user_system) {
     r.system = user_system;
   } else {
-    r.owned = engine::make_system(r.config.system);
+    r.owned = engine::make_system(r.config);
     r.system = r.owned.get();
   }
   return r;

@@ -110,11 +110,18 @@ const std::vector<SettingField>& setting_fields() {
       {"nu", G::model, &Config::nu, "jump rate ν [1/s]; ν·Δt must be < 1", {}},
       {"sigma_j", G::model, &Config::sigma_j,
        "Σ_J, covariance of the jump marks: a number (times I) or a comma list (diagonal)", {}},
+      {"sigma_j_reading", G::model, &Config::sigma_j_reading,
+       "how sigma_j is read, in the world and the sampler alike: covariance (Σ_J as given, default) | "
+       "standard_deviation (the numbers are σ: Σ_J = diag(σ²); a number or a comma list)",
+       {"covariance", "standard_deviation"}, [](const Config& c) { return c.sigma_j_reading == "covariance"; }},
       {"jump_scaling", G::model, &Config::jump_scaling,
        "algorithm1 (x += H ε_J √Δt, default) | sde (x += H ε_J, Eq. 2) | dt (x += H ε_J Δt)",
        {"algorithm1", "sde", "dt"}},
       {"seed", G::model, &Config::seed, "seed of every noise stream (a non-negative integer)", {}},
       {"initial_state", G::model, &Config::initial_state, "comma list of the n initial states (default: the task's)", {}},
+      {"cart_position_weight", G::model, &Config::cart_position_weight,
+       "w_x, the cart pole's weight of x² in q (>= 0; default the cart pole's 1); cart pole only", {},
+       [](const Config& c) { return std::isnan(c.cart_position_weight); }},
       {"controller", G::controller, &Config::controller, "new (jump-aware sampling) | old (Gaussian-only sampling)",
        {"new", "old"}},
       {"law", G::controller, &Config::law, "is (information-theoretic, Eq. 36) | sg (stochastic gradient, Eq. 49)",
@@ -203,6 +210,7 @@ Config config_for_system(nlohmann::json json, const System& system) {
   if (json.is_object()) json.erase("system");
   Config c = config_from_json(json, "cartpole");
   c.system = system.name();
+  check_system_settings(c);  // a system of your own has no cart_position_weight
   return c;
 }
 
@@ -211,12 +219,56 @@ void check_choices(const Config& c) {
   parse_law(c.law);
   parse_jump_scaling(c.jump_scaling);
   parse_importance_noise(c.importance_noise);
+  parse_sigma_j_reading(c.sigma_j_reading);
+  check_system_settings(c);
+}
+
+void check_system_settings(const Config& c) {
+  const double w = c.cart_position_weight;
+  if (std::isnan(w)) return;  // the system's own
+  if (c.system != "cartpole")
+    throw InvalidSetting("cart_position_weight", "is the cart pole's weight w_x of x² in q; the system " +
+                                                     quote_input(c.system) + " has none (leave it out)");
+  if (!std::isfinite(w) || w < 0) {
+    char text[96];
+    std::snprintf(text, sizeof text, "must be a finite number >= 0 (got %.17g)", w);
+    throw InvalidSetting("cart_position_weight", text);
+  }
 }
 
 std::unique_ptr<System> make_system(const std::string& name) {
   if (name == "cartpole") return std::make_unique<CartPole>();
   if (name == "quadrotor") return std::make_unique<Quadrotor>();
   throw InvalidSetting("system", "must be cartpole or quadrotor (got " + quote_input(name) + ")");
+}
+
+std::unique_ptr<System> make_system(const Config& c) {
+  check_system_settings(c);
+  if (c.system == "cartpole" && !std::isnan(c.cart_position_weight)) {
+    CartPoleParameters p;
+    p.weight_position = c.cart_position_weight;
+    return std::make_unique<CartPole>(p);
+  }
+  return make_system(c.system);
+}
+
+Matrix jump_covariance(const Config& c, Eigen::Index size) {
+  if (!parse_sigma_j_reading(c.sigma_j_reading)) return c.sigma_j.resolve("sigma_j", size);
+  if (!c.sigma_j.full.empty())
+    throw InvalidSetting("sigma_j", "is read as standard deviations (sigma_j_reading standard_deviation): give a "
+                                    "number or a diagonal list of σ, not a full matrix");
+  CovarianceSpec squared;
+  for (const double sigma : c.sigma_j.diagonal) {
+    if (!std::isfinite(sigma) || sigma < 0) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "is read as standard deviations (sigma_j_reading standard_deviation): each must be a finite "
+                    "number >= 0 (got %.17g)", sigma);
+      throw InvalidSetting("sigma_j", text);
+    }
+    squared.diagonal.push_back(sigma * sigma);
+  }
+  return squared.resolve("sigma_j", size);
 }
 
 Controller parse_controller(const std::string& text) {
@@ -244,6 +296,13 @@ ImportanceNoise parse_importance_noise(const std::string& text) {
   throw InvalidSetting("importance_noise", "must be combined (Algorithm 1) or brownian (Section III) (got " + quote_input(text) + ")");
 }
 
+bool parse_sigma_j_reading(const std::string& text) {
+  if (text == "covariance") return false;
+  if (text == "standard_deviation") return true;
+  throw InvalidSetting("sigma_j_reading", "must be covariance (Σ_J as given) or standard_deviation (Σ_J = diag(σ²)) (got " +
+                                              quote_input(text) + ")");
+}
+
 std::uint64_t splitmix64(std::uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -268,7 +327,7 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.sampler.lambda = c.lambda;
   s.sampler.exploration = c.exploration;
   s.sampler.sigma_d = c.sigma_d.resolve("sigma_d", system.diffusion_dim());
-  s.sampler.sigma_j = c.sigma_j.resolve("sigma_j", system.jump_dim());
+  s.sampler.sigma_j = jump_covariance(c, system.jump_dim());
   s.sampler.jump_rate = c.nu;
   s.sampler.jump_scaling = scaling;
   s.sampler.importance_noise = parse_importance_noise(c.importance_noise);
@@ -287,6 +346,17 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   if (!c.initial_state.empty())
     s.initial_state = Eigen::Map<const Vector>(c.initial_state.data(),
                                                static_cast<Eigen::Index>(c.initial_state.size()));
+  // w_x is the system's (make_system(config) builds it in): a system built otherwise would
+  // silently run with another cost than the settings say.
+  if (!std::isnan(c.cart_position_weight)) {
+    const auto* cartpole = dynamic_cast<const CartPole*>(&system);
+    if (!cartpole)
+      throw InvalidSetting("cart_position_weight", "is the cart pole's weight w_x of x² in q; the system " +
+                                                       quote_input(system.name()) + " has none (leave it out)");
+    if (cartpole->parameters().weight_position != c.cart_position_weight)
+      throw InvalidSetting("cart_position_weight", "differs from the cart pole's own weight (build the system with "
+                                                   "make_system(config))");
+  }
   reference::validate(system, s);
   // The sampler's covariance c·Σ_D: each factor finite is not enough (1e300 · 1e300).
   if (!(c.exploration * s.sampler.sigma_d).allFinite()) {
@@ -320,7 +390,8 @@ NoiseStream noise_stream(const Config& c, const MpcSettings& settings, const Sys
 
 nlohmann::json to_json(const Config& c) {
   nlohmann::json j = nlohmann::json::object();
-  for (const SettingField& f : setting_fields())
+  for (const SettingField& f : setting_fields()) {
+    if (f.omitted_at_default && f.omitted_at_default(c)) continue;
     std::visit(Overloaded{[&](CovarianceSpec Config::*m) {
                             const CovarianceSpec& s = c.*m;
                             if (!s.full.empty()) j[f.key] = s.full;
@@ -332,6 +403,7 @@ nlohmann::json to_json(const Config& c) {
                           },
                           [&](auto m) { j[f.key] = c.*m; }},
                f.member);
+  }
   return j;
 }
 

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <limits>
 
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/engine/operations.hpp"
@@ -518,6 +519,46 @@ TEST_P(SameBitsAsTheReference, EpisodesAreBitIdentical) {
       }
   }
   EXPECT_EQ(episodes, 12);
+}
+
+// The settings of the matched-regime design (docs/reproduction/preregistration.md §1) as a run
+// builds them, through the engine: w_x = 10 (cart_position_weight, built into the system by
+// make_system(config), which the kernels read through CartPole::parameters() and lockstep
+// through the System), Σ_J read as a standard deviation, every jump scaling, both samplers.
+// Every implementation's episode is the reference's bit for bit, and w_x = 10 gives another
+// episode than today's w_x (so the weight reaches the cost each implementation evaluates).
+TEST_P(SameBitsAsTheReference, MatchedRegimeSettingsThroughTheEngine) {
+  int episodes = 0;
+  for (const char* scaling : {"algorithm1", "sde", "dt"})
+    for (const char* controller : {"new", "old"}) {
+      SCOPED_TRACE(std::string(scaling) + " " + controller);
+      engine::Config c = engine::default_config("cartpole");
+      c.samples = 45;
+      c.horizon = 20;
+      c.steps = 12;
+      c.nu = 5.0;  // ν Δt = 0.1
+      c.sigma_j = {{1.5}, {}};
+      c.sigma_j_reading = "standard_deviation";
+      c.jump_scaling = scaling;
+      c.controller = controller;
+      c.cart_position_weight = 10.0;
+      c.initial_state = {0.8, 0.3, 3.0, -0.2};  // away from x = 0: w_x counts from the first step
+      c.seed = 11;
+      const auto system = engine::make_system(c);
+      const MpcSettings s = engine::make_mpc_settings(c, *system, 1);
+      const EpisodeResult expected = the_reference().run_episode(*system, s, {}, nullptr, {});
+      ASSERT_FALSE(expected.aborted);
+      for_every_kernel({1, 2}, [&] {
+        EXPECT_TRUE(same_episode(implementation().run_episode(*system, s, {}, nullptr, {}), expected));
+      });
+      engine::Config today = c;
+      today.cart_position_weight = std::numeric_limits<double>::quiet_NaN();  // the cart pole's own 1
+      const auto plain = engine::make_system(today);
+      const EpisodeResult other = implementation().run_episode(*plain, engine::make_mpc_settings(today, *plain, 1), {}, nullptr, {});
+      EXPECT_FALSE(same_bits(other.controls, expected.controls));
+      ++episodes;
+    }
+  EXPECT_EQ(episodes, 6);
 }
 
 // Generated settings: random sizes, rates, covariances, exploration, scalings and keys; the

@@ -38,6 +38,8 @@ const std::map<std::string, Value> kValues = {
     {"exploration", {1.75, "1.75"}},        {"alpha", {0.4, "0.4"}},
     {"alpha_decay", {0.6, "0.6"}},          {"alpha_offset", {5.0, "5"}},
     {"steps", {12, "12"}},                  {"iterations", {2, "2"}},
+    {"sigma_j_reading", {"standard_deviation", "standard_deviation"}},
+    {"cart_position_weight", {10.0, "10"}},
 };
 
 }  // namespace
@@ -71,6 +73,30 @@ TEST(SettingsTable, EachKeyReadsIntoItsOwnMemberFromJsonAndFromText) {
   Config c = default_config("cartpole");
   apply_text(c, *find_setting("system"), "quadrotor");
   EXPECT_EQ(c.system, "quadrotor");
+}
+
+// The settings added after results were committed (sigma_j_reading, cart_position_weight) are
+// left out of to_json at their defaults, so the settings written by run --json, compare's
+// results, checkpoints and the reports are the bytes of before; given, they are written.
+TEST(SettingsTable, SettingsAddedLaterAreOmittedAtTheirDefaults) {
+  const std::vector<std::string> before = {"alpha", "alpha_decay", "alpha_offset", "controller", "dt", "exploration",
+                                           "horizon", "importance_noise", "iterations", "jump_scaling", "lambda", "law",
+                                           "nu", "samples", "seed", "sigma_d", "sigma_j", "steps", "system"};
+  for (const char* system : {"cartpole", "quadrotor"}) {
+    std::vector<std::string> keys;
+    const json j = to_json(default_config(system));
+    for (const auto& item : j.items()) keys.push_back(item.key());
+    EXPECT_EQ(keys, before) << system;
+  }
+  Config c = default_config("cartpole");
+  c.sigma_j_reading = "standard_deviation";
+  c.cart_position_weight = 1.0;  // given, even at the cart pole's own value: written
+  const json j = to_json(c);
+  EXPECT_EQ(j.at("sigma_j_reading"), "standard_deviation");
+  EXPECT_EQ(j.at("cart_position_weight"), 1.0);
+  Config back = default_config("cartpole");
+  apply_json(back, j);
+  EXPECT_EQ(to_json(back), j);
 }
 
 TEST(SettingsTable, WrongTypesAndUnknownKeysNameTheKey) {

@@ -6,8 +6,10 @@
 // re-derivations (crosscheck.run_trajectory, crosscheck.noise_streams).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <set>
 #include <utility>
 
@@ -169,4 +171,151 @@ TEST(SettingsLayer, TrialsHaveDistinctSamplerSeedsAcrossTrialsAndBaseSeeds) {
     }
   }
   EXPECT_EQ(seeds.size(), static_cast<std::size_t>(count));
+}
+
+namespace {
+
+// The message of an InvalidSetting `f` throws ("" if none).
+template <class F>
+std::string refusal_of(F f) {
+  try {
+    f();
+  } catch (const InvalidSetting& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool same_bits(const Matrix& a, const Matrix& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+}  // namespace
+
+// sigma_j_reading standard_deviation: the numbers of sigma_j are σ, and Σ_J = diag(σ²), for the
+// world and the sampler alike; covariance (the default) is Σ_J as given.
+TEST(SettingsLayer, SigmaJReadAsStandardDeviationsIsTheDiagonalOfTheirSquares) {
+  const Quadrotor quad;
+  Config c = default_config("quadrotor");
+  c.sigma_j = {{1.5, 2.0, 0.0, 3.0}, {}};
+  EXPECT_EQ(make_mpc_settings(c, quad).sampler.sigma_j, (Vector(4) << 1.5, 2.0, 0.0, 3.0).finished().asDiagonal().toDenseMatrix());
+  c.sigma_j_reading = "standard_deviation";
+  const MpcSettings s = make_mpc_settings(c, quad);
+  const Matrix want = (Vector(4) << 2.25, 4.0, 0.0, 9.0).finished().asDiagonal();
+  EXPECT_EQ(s.sampler.sigma_j, want);
+  EXPECT_EQ(s.true_noise.sigma_j, want);  // the world's too
+  EXPECT_EQ(jump_covariance(c, 4), want);
+  c.sigma_j = {{5.0}, {}};  // one number: σ² I
+  EXPECT_EQ(make_mpc_settings(c, quad).sampler.sigma_j, 25.0 * Matrix::Identity(4, 4));
+  // The reading reaches the world's mark law: a mark's standard deviation is σ itself.
+  const CartPole cp;
+  Config d = default_config("cartpole");
+  d.sigma_j = {{3.0}, {}};
+  d.sigma_j_reading = "standard_deviation";
+  const MpcSettings t = make_mpc_settings(d, cp);
+  EXPECT_EQ(noise_stream(d, t, cp, "true").source.mark_cholesky(0, 0), 3.0);
+  EXPECT_EQ(noise_stream(d, t, cp, "sampling").source.mark_cholesky(0, 0), 3.0);
+  d.sigma_j_reading = "covariance";
+  EXPECT_DOUBLE_EQ(noise_stream(d, make_mpc_settings(d, cp), cp, "true").source.mark_cholesky(0, 0), std::sqrt(3.0));
+}
+
+TEST(SettingsLayer, SigmaJReadingRefusesWhatIsNoStandardDeviation) {
+  const CartPole cp;
+  Config c = default_config("cartpole");
+  c.sigma_j_reading = "variance";
+  std::string m = refusal_of([&] { check_choices(c); });
+  EXPECT_NE(m.find("invalid sigma_j_reading"), std::string::npos) << m;
+  EXPECT_NE(m.find("covariance"), std::string::npos) << m;
+  EXPECT_NE(m.find("standard_deviation"), std::string::npos) << m;
+  EXPECT_NE(m.find("'variance'"), std::string::npos) << m;
+  EXPECT_NE(refusal_of([&] { make_mpc_settings(c, cp); }).find("invalid sigma_j_reading"), std::string::npos);
+  c.sigma_j_reading = "standard_deviation";
+  c.sigma_j = {{-1.0}, {}};
+  m = refusal_of([&] { make_mpc_settings(c, cp); });
+  EXPECT_NE(m.find("invalid sigma_j"), std::string::npos) << m;
+  EXPECT_NE(m.find(">= 0"), std::string::npos) << m;
+  c.sigma_j = {{}, {{1.0}}};  // a full matrix is no list of σ
+  m = refusal_of([&] { make_mpc_settings(c, cp); });
+  EXPECT_NE(m.find("invalid sigma_j"), std::string::npos) << m;
+  EXPECT_NE(m.find("not a full matrix"), std::string::npos) << m;
+  c.sigma_j = {{0.0}, {}};  // σ = 0 exactly: no jump size, allowed (as Σ_J = 0 is)
+  EXPECT_EQ(make_mpc_settings(c, cp).sampler.sigma_j, Matrix::Zero(1, 1));
+  // From JSON, the reader of choices names the key and the two values.
+  m = refusal_of([] { config_from_json({{"sigma_j_reading", "std"}}); });
+  EXPECT_NE(m.find("invalid sigma_j_reading: must be covariance"), std::string::npos) << m;
+}
+
+// An episode with σ given as standard deviations is the episode with σ² given as the covariance,
+// bit for bit (σ² computed the same way: σ·σ), on both implementations and both jump scalings.
+TEST(SettingsLayer, AnEpisodeWithSigmaAsStandardDeviationIsOneWithItsSquareAsCovariance) {
+  const CartPole cp;
+  for (const double sigma : {1.5, 1.7, 3.0})
+    for (const char* scaling : {"algorithm1", "sde"}) {
+      SCOPED_TRACE(std::to_string(sigma) + " " + scaling);
+      Config as_sd = default_config("cartpole");
+      as_sd.samples = 32;
+      as_sd.horizon = 12;
+      as_sd.steps = 20;
+      as_sd.nu = 5.0;  // ν Δt = 0.1: jumps in the world and the samples
+      as_sd.jump_scaling = scaling;
+      as_sd.seed = 77;
+      as_sd.sigma_j = {{sigma}, {}};
+      as_sd.sigma_j_reading = "standard_deviation";
+      Config as_cov = as_sd;
+      as_cov.sigma_j = {{sigma * sigma}, {}};
+      as_cov.sigma_j_reading = "covariance";
+      const EpisodeResult a = reference::run_episode(cp, make_mpc_settings(as_sd, cp, 3));
+      const EpisodeResult b = reference::run_episode(cp, make_mpc_settings(as_cov, cp, 3));
+      ASSERT_GT(std::count(a.true_jumps.begin(), a.true_jumps.end(), 1), 0);  // the world jumped
+      EXPECT_TRUE(same_bits(a.states, b.states));
+      EXPECT_TRUE(same_bits(a.controls, b.controls));
+      EXPECT_TRUE(same_bits(a.true_marks, b.true_marks));
+      EXPECT_EQ(std::memcmp(&a.running_cost, &b.running_cost, sizeof(double)), 0);
+      // and not the episode of σ read as a covariance (else the setting did nothing)
+      Config sigma_as_cov = as_sd;
+      sigma_as_cov.sigma_j_reading = "covariance";
+      if (sigma != 1.0)
+        EXPECT_FALSE(same_bits(reference::run_episode(cp, make_mpc_settings(sigma_as_cov, cp, 3)).states, a.states));
+    }
+}
+
+// cart_position_weight: the cart pole's w_x, built into the system by make_system(config); the
+// default (unset) is the cart pole's own 1; the quadrotor and a system of one's own refuse it.
+TEST(SettingsLayer, CartPositionWeightIsTheCartPolesWxAndOnlyTheCartPolesOne) {
+  Config c = default_config("cartpole");
+  EXPECT_TRUE(std::isnan(c.cart_position_weight));
+  EXPECT_EQ(dynamic_cast<const CartPole&>(*make_system(c)).parameters().weight_position, 1.0);
+  EXPECT_EQ(CartPoleParameters{}.weight_position, 1.0);  // "1 (today)" of the pre-registration
+  c.cart_position_weight = 10.0;
+  const auto system = make_system(c);
+  const CartPole& cp = dynamic_cast<const CartPole&>(*system);
+  EXPECT_EQ(cp.parameters().weight_position, 10.0);
+  // q at x = 2, upright, at rest: w_x x² only.
+  EXPECT_EQ(cp.state_cost((Vector(4) << 2.0, 0.0, 3.14159265358979323846, 0.0).finished()),
+            CartPole().state_cost((Vector(4) << 2.0, 0.0, 3.14159265358979323846, 0.0).finished()) + 9.0 * 4.0);
+  // Everything else of the cart pole is its default.
+  const CartPoleParameters d;
+  EXPECT_EQ(cp.parameters().weight_velocity, d.weight_velocity);
+  EXPECT_EQ(cp.parameters().weight_angle, d.weight_angle);
+  EXPECT_NO_THROW(make_mpc_settings(c, *system));
+  // A system built without it runs another cost than the settings say: refused, not ignored.
+  std::string m = refusal_of([&] { make_mpc_settings(c, CartPole()); });
+  EXPECT_NE(m.find("invalid cart_position_weight"), std::string::npos) << m;
+  c.cart_position_weight = 0.0;  // exactly 0: no position cost, allowed
+  EXPECT_EQ(dynamic_cast<const CartPole&>(*make_system(c)).parameters().weight_position, 0.0);
+  c.cart_position_weight = -1.0;
+  m = refusal_of([&] { make_system(c); });
+  EXPECT_NE(m.find("invalid cart_position_weight"), std::string::npos) << m;
+  EXPECT_NE(m.find(">= 0"), std::string::npos) << m;
+  m = refusal_of([] { config_from_json({{"system", "quadrotor"}, {"cart_position_weight", 10}}); });
+  EXPECT_NE(m.find("invalid cart_position_weight"), std::string::npos) << m;
+  EXPECT_NE(m.find("cart pole"), std::string::npos) << m;
+  Config q = default_config("quadrotor");
+  q.cart_position_weight = 1.0;
+  EXPECT_NE(refusal_of([&] { make_system(q); }).find("invalid cart_position_weight"), std::string::npos);
+  EXPECT_NE(refusal_of([&] { make_mpc_settings(q, Quadrotor()); }).find("invalid cart_position_weight"), std::string::npos);
+  EXPECT_NE(refusal_of([] { config_for_system({{"cart_position_weight", 2}}, Quadrotor()); }).find("cart_position_weight"),
+            std::string::npos);
+  EXPECT_NO_THROW(config_for_system({{"samples", 5}}, Quadrotor()));
 }

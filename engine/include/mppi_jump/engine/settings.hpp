@@ -2,6 +2,7 @@
 // Settings of every front end (the program, the Python module, reproduce): per-system
 // defaults, then a JSON object, then flags (flags win). Every value is checked; errors name
 // the field and what is allowed. The fields are declared once, in setting_fields().
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -31,11 +32,17 @@ struct Config {
   int samples = 0, horizon = 0, steps = 0, iterations = 1;
   double dt = 0, lambda = 0, exploration = 1, alpha = 1, alpha_decay = 0, alpha_offset = 1;
   CovarianceSpec sigma_d, sigma_j;
+  // How the numbers of sigma_j are read: covariance (Σ_J as given) | standard_deviation (they
+  // are σ: Σ_J = diag(σ²)); world and sampler alike (jump_covariance).
+  std::string sigma_j_reading = "covariance";
   double nu = 0;
-  std::string jump_scaling = "algorithm1";  // algorithm1 | sde
+  std::string jump_scaling = "algorithm1";  // algorithm1 | sde | dt
   std::string importance_noise = "combined"; // combined | brownian
   unsigned long long seed = 1;
   std::vector<double> initial_state;  // empty: the system's default
+  // The cart pole's w_x, the weight of x² in its state cost q; NaN: the system's own (the cart
+  // pole's CartPoleParameters::weight_position, 1). A system without a cart refuses a value.
+  double cart_position_weight = std::numeric_limits<double>::quiet_NaN();
 };
 
 // One setting of Config: its key (the JSON and Python key; the program's flag is --key with '-'
@@ -56,6 +63,10 @@ struct SettingField {
       member;
   const char* help;
   std::vector<const char*> choices;  // the names a string setting allows (empty: any)
+  // When given and true, to_json leaves the key out: a setting added after results were
+  // committed, at its default, so that every earlier output (records, reports, checkpoints)
+  // stays the same bytes.
+  bool (*omitted_at_default)(const Config&) = nullptr;
 };
 const std::vector<SettingField>& setting_fields();
 // The field of `key`, or nullptr.
@@ -81,11 +92,23 @@ Config config_from_json(const nlohmann::json& json, const std::string& system = 
 // The Python module and examples/double_integrator read a user's settings this way.
 Config config_for_system(nlohmann::json json, const System& system);
 
-// The named choices (controller, law, jump_scaling, importance_noise) are ones there are.
+// The named choices (controller, law, jump_scaling, importance_noise, sigma_j_reading) are
+// ones there are, and check_system_settings.
 void check_choices(const Config& config);
 
+// The settings of one system alone (cart_position_weight: the cart pole's, >= 0), else
+// InvalidSetting naming the key.
+void check_system_settings(const Config& config);
 
+// The shipped system of that name with its default parameters.
 std::unique_ptr<System> make_system(const std::string& name);
+// The shipped system of config.system with the parameters config sets (cart_position_weight);
+// every front end builds its system this way (check_system_settings first).
+std::unique_ptr<System> make_system(const Config& config);
+
+// Σ_J of the world and the sampler: sigma_j resolved to `size` x `size`, read as sigma_j_reading
+// says (standard_deviation: a number or a diagonal list of σ ≥ 0, squared entry by entry).
+Matrix jump_covariance(const Config& config, Eigen::Index size);
 
 // SplitMix64's finaliser (a bijection of 64-bit words).
 std::uint64_t splitmix64(std::uint64_t z);
@@ -119,6 +142,8 @@ Controller parse_controller(const std::string& text);
 UpdateLaw parse_law(const std::string& text);
 JumpScaling parse_jump_scaling(const std::string& text);
 ImportanceNoise parse_importance_noise(const std::string& text);
+// Whether sigma_j_reading is standard_deviation (true) or covariance (false); else InvalidSetting.
+bool parse_sigma_j_reading(const std::string& text);
 
 // MPPI_JUMP_MEMORY_LIMIT_GIB (default 16), or InvalidSetting naming it.
 double memory_limit_gib();
