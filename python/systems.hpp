@@ -263,11 +263,23 @@ class PyBatchedSystem final : public System, public BatchedFunctions {
       throw InvalidSetting("system", std::string(what) + " must have " + std::to_string(size) + " numbers (got " +
                                          std::to_string(v.size()) + ")");
   }
-  // The states as the callables get them: a fresh (A, n) array, one row per sample.
+  // The states as the callables get them: a fresh (A, n) array, one row per sample, which is
+  // the first A rows of an (A + 1, n) allocation. numpy's overlap test for a strided view such
+  // as x[:, 2] reaches one stride past its last element; when the allocator has put another
+  // array there (the function's own output, often), numpy takes its scalar loop for sin, cos, exp
+  // instead of the SIMD one, whose last bits differ (numpy 1.24 on AVX-512: cos(x[:, 2]) was the
+  // libm value in one call and the SIMD value in the next, for the same x, so lockstep and the
+  // reference disagreed by an ulp now and then, as the heap happened to be laid out). The
+  // padding row keeps that reach inside this array, so a row gets the same bits in a batch as
+  // alone, whatever the heap.
   py::array_t<double> rows(const Matrix& X) const {
-    py::array_t<double> a({static_cast<py::ssize_t>(X.cols()), static_cast<py::ssize_t>(n_)});
-    std::copy(X.data(), X.data() + X.size(), a.mutable_data());
-    return a;
+    const auto A = static_cast<py::ssize_t>(X.cols()), n = static_cast<py::ssize_t>(n_);
+    py::array_t<double> padded({A + 1, n});
+    double* data = padded.mutable_data();
+    std::copy(X.data(), X.data() + X.size(), data);
+    std::fill(data + X.size(), data + X.size() + n, 0.0);
+    return py::array_t<double>({A, n}, {n * static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                               data, padded);
   }
   static std::string shape_text(const std::vector<py::ssize_t>& shape) {
     std::string s = "(";

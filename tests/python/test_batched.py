@@ -245,6 +245,29 @@ def test_the_controller_stays_usable_after_a_callable_fails():
         mj.Controller(CARTPOLE, system=good(state_cost=raises)).command(x)
 
 
+def test_the_states_keep_numpys_overlap_reach_inside_their_array():
+    # numpy's overlap test for a strided view x[:, j] reaches one row past x's last row; when the
+    # allocator had put another array there (often the function's own output), numpy took its
+    # scalar loop for cos instead of the SIMD one, and a row's bits depended on the heap (this
+    # file's lockstep-against-reference checks failed about every other run under
+    # MALLOC_PERTURB_=165). The states are the first A rows of an (A + 1)-row array, so that
+    # reach stays inside it, and cos of a column is the SIMD value in every call.
+    seen = []
+
+    def drift(x):
+        base = x.base
+        reach_end = x.ctypes.data + x.strides[0] * x.shape[0] + x.itemsize * x.shape[1]
+        seen.append((base is not None and base.ctypes.data <= x.ctypes.data and
+                     reach_end <= base.ctypes.data + base.nbytes,
+                     np.array_equal(np.cos(x[:, 2]), np.cos(np.ascontiguousarray(x[:, 2])))))
+        return numpy_cartpole.drift(x)
+
+    for implementation in ("lockstep", "reference"):
+        mj.update(CARTPOLE, system=good(drift=drift), implementation=implementation)
+    assert seen and all(inside for inside, _ in seen)
+    assert all(same for _, same in seen)
+
+
 def test_a_sample_that_diverges_leaves_the_batch():
     # drift is inf beyond |x| > 0.05 m: such a sample's state is inf after its step, and from then on
     # it is no longer passed (the rows shrink), as the reference stops calling for it.
