@@ -109,6 +109,35 @@ def test_run_is_the_programs(tmp_path, base, implementation):
     assert_exact("states", ours["states"], states)
 
 
+# The matched regime's settings (preregistration §1) read by the module as by the program: w_x
+# reaches the cart pole's cost (another episode than today's w_x = 1), Σ_J read as a standard
+# deviation is Σ_J = σ² (the episode of σ² as a covariance), and the quadrotor refuses w_x with
+# the program's message.
+def test_matched_regime_settings_are_the_programs(tmp_path):
+    settings = CARTPOLE | {"controller": "new", "cart_position_weight": 10.0, "sigma_j": 1.5,
+                           "sigma_j_reading": "standard_deviation", "jump_scaling": "dt",
+                           "initial_state": [0.8, 0.0, 3.0, 0.0]}
+    r = program(tmp_path, settings, "run", "--json")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    ours = mj.run(settings)
+    assert ours["running_cost"] == summary["running_cost"]
+    assert_exact("final_state", ours["states"][-1], summary["final_state"])
+    assert ours["settings"]["cart_position_weight"] == 10.0
+    assert ours["settings"]["sigma_j_reading"] == "standard_deviation"
+    today = mj.run({k: v for k, v in settings.items() if k != "cart_position_weight"})
+    assert today["running_cost"] != ours["running_cost"]
+    assert "cart_position_weight" not in today["settings"]  # omitted at its default
+    as_covariance = mj.run(settings | {"sigma_j": 2.25, "sigma_j_reading": "covariance"})
+    assert_exact("states", as_covariance["states"], ours["states"])
+    bad = QUADROTOR | {"cart_position_weight": 10.0}
+    r = program(tmp_path, bad, "run")
+    assert r.returncode == 2
+    with pytest.raises(ValueError) as e:
+        mj.run(bad)
+    assert "invalid cart_position_weight" in str(e.value) and str(e.value) in r.stderr
+
+
 def test_run_of_a_later_trial_is_the_programs_compare_trial(tmp_path):
     settings = CARTPOLE | {"controller": "old"}
     r = program(tmp_path, settings, "compare", "--trials", "2", "--json")
