@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 
@@ -22,6 +23,12 @@ json shipped_experiment(const std::string& name) {
 }
 
 namespace {
+
+std::string formatted_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
 
 bool plain_name(const std::string& s) {
   return !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos;
@@ -78,50 +85,123 @@ void parse_rows(const json& j, Experiment& e) {
   }
 }
 
+// The tolerances of `rule` that the object `j` sets, on top of `t` (the experiment's "success"
+// object, which names the rule too, when `with_rule`; a candidate's "success" object otherwise).
+void read_tolerances(const json& j, const std::string& where, const std::string& rule, bool with_rule,
+                     SuccessTolerances& t) {
+  if (!j.is_object()) throw InvalidSetting(where, "must be a JSON object of tolerances (got " + std::string(j.type_name()) + ")");
+  BalanceRule& b = t.balance;
+  const std::vector<std::pair<const char*, double*>> fields =
+      rule == "cartpole_balance"
+          ? std::vector<std::pair<const char*, double*>>{{"balance_angle", &b.balance_angle}, {"hold_time", &b.hold_time},
+                                                          {"loss_angle", &b.loss_angle}, {"final_window", &b.final_window},
+                                                          {"task_angle", &t.task_angle}}
+          : std::vector<std::pair<const char*, double*>>{{"target_radius", &t.target_radius}};
+  std::string allowed;
+  for (const auto& [name, member] : fields) allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();
+    if (with_rule && key == "rule") continue;
+    const auto f = std::find_if(fields.begin(), fields.end(), [&](const auto& x) { return key == x.first; });
+    if (f == fields.end())
+      throw InvalidSetting(where + "." + key, "is not a tolerance of the " + rule + " rule (allowed: " + allowed + ")");
+    const double v = json_number(item.value(), where + "." + key);
+    if (!(v > 0) || !std::isfinite(v)) {
+      char text[96];
+      std::snprintf(text, sizeof text, "must be a number > 0, an angle in rad or a time in s (got %.17g)", v);
+      throw InvalidSetting(where + "." + key, text);
+    }
+    *f->second = v;
+  }
+}
+
 void parse_success(const json& j, Experiment& e) {
   const json& success = required_field(j, "success", "experiment");
   e.success_rule = read_field(success, "rule", "experiment.success", json_string);
   if (e.success_rule == "cartpole_balance") {
-    check_keys(success, "experiment.success", {"rule", "balance_angle", "hold_time", "loss_angle", "final_window"});
     if (e.system != "cartpole") throw InvalidSetting("experiment.success.rule", "cartpole_balance needs the cartpole");
-    BalanceRule& b = e.balance;
-    b.balance_angle = read_optional(success, "balance_angle", "experiment.success", b.balance_angle, json_number);
-    b.hold_time = read_optional(success, "hold_time", "experiment.success", b.hold_time, json_number);
-    b.loss_angle = read_optional(success, "loss_angle", "experiment.success", b.loss_angle, json_number);
-    b.final_window = read_optional(success, "final_window", "experiment.success", b.final_window, json_number);
-    for (double v : {b.balance_angle, b.hold_time, b.loss_angle, b.final_window})
-      if (!(v > 0) || !std::isfinite(v)) throw InvalidSetting("experiment.success", "angles and times must be > 0");
   } else if (e.success_rule == "quadrotor_crash") {
-    check_keys(success, "experiment.success", {"rule"});
     if (e.system != "quadrotor") throw InvalidSetting("experiment.success.rule", "quadrotor_crash needs the quadrotor");
   } else {
     throw InvalidSetting("experiment.success.rule", "must be cartpole_balance or quadrotor_crash (got " + quote_input(e.success_rule) + ")");
+  }
+  read_tolerances(success, "experiment.success", e.success_rule, true, e.success);
+}
+
+// ess (the default): its row and ESS threshold; matched_regime: its two rows, target and threshold.
+void parse_calibration_method(const json& cal, Experiment& e) {
+  const std::string where = "experiment.calibration";
+  const int rows = static_cast<int>(e.rows.size());
+  e.calibration_method = read_optional(cal, "method", where, std::string("ess"), json_string);
+  auto refuse = [&](std::initializer_list<const char*> keys, const std::string& why) {
+    for (const char* k : keys)
+      if (cal.contains(k)) throw InvalidSetting(where + "." + k, why);
+  };
+  if (e.calibration_method == "ess") {
+    refuse({"mild_row", "target_row", "target_old_rate", "min_mild_successes"},
+           "belongs to the matched_regime method (this calibration's method is ess)");
+    e.calibration_row = read_optional(cal, "row", where, 0, int_in("0..(rows - 1), an index of experiment.rows"));
+    if (e.calibration_row < 0 || e.calibration_row >= rows)
+      throw InvalidSetting("experiment.calibration.row", "must index experiment.rows");
+    e.min_ess_fraction = read_optional(cal, "min_ess_fraction", where, e.min_ess_fraction, json_number);
+    if (!(e.min_ess_fraction >= 0 && e.min_ess_fraction <= 1))
+      throw InvalidSetting("experiment.calibration.min_ess_fraction", "must be in [0, 1]");
+    e.calibration_rows = {e.calibration_row};
+  } else if (e.calibration_method == "matched_regime") {
+    refuse({"row", "min_ess_fraction"},
+           "belongs to the ess method (matched_regime reads mild_row and target_row, and no ESS)");
+    const std::string row_range = "0.." + std::to_string(rows - 1) + ", an index of experiment.rows";
+    e.mild_row = read_field(cal, "mild_row", where, int_in(row_range));
+    e.target_row = read_field(cal, "target_row", where, int_in(row_range));
+    for (const auto& [key, v] : {std::pair{"mild_row", e.mild_row}, {"target_row", e.target_row}})
+      if (v < 0 || v >= rows)
+        throw InvalidSetting(where + "." + key, "must be in " + row_range + " (got " + std::to_string(v) + ")");
+    if (e.mild_row == e.target_row)
+      throw InvalidSetting("experiment.calibration.target_row", "must differ from mild_row (both are " +
+                                                                    std::to_string(e.mild_row) + ")");
+    e.target_old_rate = read_field(cal, "target_old_rate", where, json_number);
+    if (!(e.target_old_rate >= 0 && e.target_old_rate <= 1))
+      throw InvalidSetting("experiment.calibration.target_old_rate",
+                           "must be a success rate in [0, 1] (got " + formatted_number(e.target_old_rate) + ")");
+    const std::string count_range = "0.." + std::to_string(e.calibration_trials) + " (of experiment.calibration.trials)";
+    e.min_mild_successes = read_field(cal, "min_mild_successes", where, int_in(count_range));
+    if (e.min_mild_successes < 0 || e.min_mild_successes > e.calibration_trials)
+      throw InvalidSetting("experiment.calibration.min_mild_successes",
+                           "must be in " + count_range + " (got " + std::to_string(e.min_mild_successes) + ")");
+    e.calibration_row = e.mild_row;
+    e.calibration_rows = {e.mild_row, e.target_row};
+  } else {
+    throw InvalidSetting("experiment.calibration.method", "must be ess (the ESS rule, default) or matched_regime (got " +
+                                                              quote_input(e.calibration_method) + ")");
   }
 }
 
 void parse_calibration(const json& j, Experiment& e) {
   const std::string where = "experiment.calibration";
   const json& cal = required_field(j, "calibration", "experiment");
-  check_keys(cal, where, {"seed", "trials", "row", "min_ess_fraction", "candidates", "rule"});
+  check_keys(cal, where, {"seed", "trials", "row", "min_ess_fraction", "candidates", "rule", "method", "mild_row",
+                          "target_row", "target_old_rate", "min_mild_successes"});
   e.calibration_seed = read_field(cal, "seed", where, json_uint64);
   if (e.calibration_seed == e.seed) throw InvalidSetting("experiment.calibration.seed", "must differ from experiment.seed");
   e.calibration_trials = read_field(cal, "trials", where, int_in("1..10000"));
   if (e.calibration_trials < 1 || e.calibration_trials > 10000)
     throw InvalidSetting("experiment.calibration.trials", "must be in 1..10000");
-  e.calibration_row = read_optional(cal, "row", where, 0, int_in("0..(rows - 1), an index of experiment.rows"));
-  if (e.calibration_row < 0 || e.calibration_row >= static_cast<int>(e.rows.size()))
-    throw InvalidSetting("experiment.calibration.row", "must index experiment.rows");
-  e.min_ess_fraction = read_optional(cal, "min_ess_fraction", where, e.min_ess_fraction, json_number);
+  parse_calibration_method(cal, e);
   (void)read_optional(cal, "rule", where, std::string(), json_string);
-  if (!(e.min_ess_fraction >= 0 && e.min_ess_fraction <= 1))
-    throw InvalidSetting("experiment.calibration.min_ess_fraction", "must be in [0, 1]");
   const json& candidates = required_field(cal, "candidates", where);
   if (!candidates.is_array())
     throw InvalidSetting("experiment.calibration.candidates", "must be a list of objects (got " +
                                                                   std::string(candidates.type_name()) + ")");
   for (const auto& c : candidates) {
     if (!c.is_object()) throw InvalidSetting("experiment.calibration.candidates", "must be a list of objects");
+    SuccessTolerances rule = e.success;
+    if (c.contains("success")) {
+      read_tolerances(c["success"], "experiment.calibration.candidates[" + std::to_string(e.candidates.size()) + "].success",
+                      e.success_rule, false, rule);
+      e.success_overrides = true;
+    }
     e.candidates.push_back(c);
+    e.candidate_success.push_back(rule);
   }
   if (e.candidates.empty()) throw InvalidSetting("experiment.calibration.candidates", "must not be empty");
 }
@@ -129,12 +209,12 @@ void parse_calibration(const json& j, Experiment& e) {
 // Every combination must be valid settings before any work starts. A bad value is named with
 // where it came from (which row, candidate and controller).
 void check_every_trial(const Experiment& e) {
-  const auto system = make_system(e.system);
   for (std::size_t k = 0; k < e.candidates.size(); ++k)
     for (std::size_t r = 0; r < e.rows.size(); ++r)
       for (const auto& ctl : e.controllers) {
         try {
-          (void)make_mpc_settings(trial_config(e, e.candidates[k], e.rows[r], ctl, e.seed), *system);
+          const Config c = trial_config(e, e.candidates[k], e.rows[r], ctl, e.seed);
+          (void)make_mpc_settings(c, *make_system(c));
         } catch (const InvalidSetting& x) {
           const std::string prefix = "invalid " + x.field() + ": ";
           const std::string what = x.what();
@@ -221,7 +301,13 @@ Config trial_config(const Experiment& e, const json& candidate, const Experiment
   for (const auto& [part, where] : parts) {
     if (part->contains("system") || part->contains("seed"))
       throw InvalidSetting(where, "must not set system or seed (the experiment sets them)");
-    apply_json(c, *part, where);
+    if (part == &candidate && candidate.contains("success")) {
+      json settings = candidate;  // its "success" object holds tolerances, not settings
+      settings.erase("success");
+      apply_json(c, settings, where);
+    } else {
+      apply_json(c, *part, where);
+    }
   }
   c.seed = seed;
   return c;

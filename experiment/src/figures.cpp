@@ -20,7 +20,7 @@ void write_figure1_data(const Experiment& e, const fs::path& dir, const Analysis
   const int r = a.figure1.row, pick = a.figure1.trial;
   const auto system = make_system(e.system);
   for (const std::string name : {"new", "old"}) {
-    const Trial t = run_trial(e, *system, e.candidates[a.chosen], e.rows[r], controller_named(e, name), pick, e.seed);
+    const Trial t = run_trial(e, a.chosen, e.rows[r], controller_named(e, name), pick, e.seed);
     if (t.record["success"] != done.at(job_key(false, r, name, pick))["success"] ||
         t.record["running_cost"] != done.at(job_key(false, r, name, pick))["running_cost"])
       throw NumericalError("figure 1: rerunning trial " + std::to_string(pick) + " did not give its recorded result");

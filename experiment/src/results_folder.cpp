@@ -99,11 +99,11 @@ std::vector<json> calibration_to_import(const Experiment& e, const fs::path& dir
                                                  " (its manifest.json differs); calibrate this one there first");
   const Folder from = load_folder(source, false);
   const Folder here = load_folder(dir, false);
-  const auto [candidates, trials, names] = phase_of(e, true);
+  const auto [units, trials, names] = phase_of(e, true);
   std::vector<json> copy;
   long missing = 0;
   for (int t = 0; t < trials; ++t)
-    for (int k = 0; k < candidates; ++k)
+    for (int k = 0; k < units; ++k)
       for (const auto& n : names) {
         const std::string key = job_key(true, k, n, t);
         auto it = from.done.find(key);
@@ -118,7 +118,7 @@ std::vector<json> calibration_to_import(const Experiment& e, const fs::path& dir
       }
   if (missing > 0)
     throw InvalidSetting("calibration-from", "'" + source.string() + "' lacks " + std::to_string(missing) + " of " +
-                                                 std::to_string(static_cast<long>(candidates) * trials * names.size()) +
+                                                 std::to_string(static_cast<long>(units) * trials * names.size()) +
                                                  " calibration episodes; finish it first (rerun its command, it resumes)");
   return copy;
 }
@@ -146,7 +146,7 @@ Folder load_folder(const fs::path& dir, bool repair) {
 }
 
 Phase phase_of(const Experiment& e, bool calibration) {
-  Phase p{calibration ? static_cast<int>(e.candidates.size()) : static_cast<int>(e.rows.size()),
+  Phase p{calibration ? calibration_units(e) : static_cast<int>(e.rows.size()),
           calibration ? e.calibration_trials : e.trials, {}};
   if (calibration)
     p.names = calibrated_controllers();
@@ -180,7 +180,8 @@ void rewrite_canonically(const Experiment& e, const Folder& f) {
 }
 
 bool complete(const Experiment& e, const std::map<std::string, json>& done) {
-  return canonical(e, done, true).size() == e.candidates.size() * calibrated_controllers().size() * e.calibration_trials &&
+  return canonical(e, done, true).size() ==
+             static_cast<std::size_t>(calibration_units(e)) * calibrated_controllers().size() * e.calibration_trials &&
          canonical(e, done, false).size() == e.rows.size() * e.controllers.size() * e.trials;
 }
 

@@ -22,7 +22,7 @@ namespace {
 // Runs every job of `phase` that the folder does not hold and the shard owns.
 void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen, const Shard& shard,
               Progress& progress) {
-  const auto system = make_system(e.system);
+  const auto system = make_system(e.system);  // its state names, for the kept trajectories
   const auto [rows, trials, names] = phase_of(e, calibration);
   const fs::path file = folder.dir / (calibration ? "calibration.jsonl" : "trials.jsonl");
   fs::path timing = folder.dir / "timing.jsonl";
@@ -30,8 +30,10 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
   // holds a complete prefix of trials (a report with --trials t is possible at any time).
   for (int t = 0; t < trials; ++t) {
     for (int r = 0; r < rows; ++r) {
-      const ExperimentRow& row = calibration ? e.rows[e.calibration_row] : e.rows[r];
-      const json& candidate = calibration ? e.candidates[r] : e.candidates[chosen];
+      // Calibration: r is a unit (candidate, calibration row); calibration_units().
+      const ExperimentRow& row = calibration ? e.rows[unit_row(e, r)] : e.rows[r];
+      const int k = calibration ? unit_candidate(e, r) : chosen;
+      const json& candidate = e.candidates[k];
       // Calibration runs whole in every shard (it is small, and every shard needs its choice).
       if (!calibration && !owned(shard, r, t, rows)) continue;
       for (const auto& name : names) {
@@ -41,9 +43,13 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
           continue;
         }
         const auto start = std::chrono::steady_clock::now();
-        Trial trial = run_trial(e, *system, candidate, row, controller_named(e, name), t,
-                                calibration ? e.calibration_seed : e.seed);
+        Trial trial = run_trial(e, k, row, controller_named(e, name), t, calibration ? e.calibration_seed : e.seed);
         json record = {{"key", key}, {"phase", calibration ? "calibration" : "table"}, {"row", r}};
+        // matched_regime's units name their candidate and row, so that an outside check
+        // (tests/reproduce/check_report.py) re-derives the choice from the records alone. The
+        // ess method's records are those of before (their unit is the candidate).
+        if (calibration && e.calibration_method == "matched_regime")
+          record.update({{"candidate", k}, {"calibration_row", unit_row(e, r)}});
         record.update(trial.record);
         if (wants_trajectory) {
           const double dt = trial_config(e, candidate, row, controller_named(e, name), e.seed).dt;
@@ -69,9 +75,9 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
 
 long count_jobs(const Experiment& e, const Folder& f, const Shard& shard, bool calibration_only) {
   long n = 0;
-  for (int k = 0; k < static_cast<int>(e.candidates.size()); ++k)
+  for (int u = 0; u < calibration_units(e); ++u)
     for (int t = 0; t < e.calibration_trials; ++t)
-      for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, k, name, t));
+      for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, u, name, t));
   if (calibration_only) return n;
   for (int r = 0; r < static_cast<int>(e.rows.size()); ++r)
     for (int t = 0; t < e.trials; ++t)
@@ -88,8 +94,11 @@ Folder run_experiment(const Experiment& e, const fs::path& dir, const Shard& sha
   run_jobs(e, folder, true, 0, shard, progress);
   bool collapsed = false;
   const int chosen = choose_candidate(e, summarize_calibration(e, folder.done), &collapsed);
+  const char* none_eligible = e.calibration_method == "matched_regime"
+                                  ? " (no candidate eligible: chosen among all)"
+                                  : " (weights collapse in every candidate)";
   progress.line("[" + e.name + "] calibration chose candidate " + std::to_string(chosen) + " " +
-                e.candidates[chosen].dump() + (collapsed ? " (weights collapse in every candidate)" : ""));
+                e.candidates[chosen].dump() + (collapsed ? none_eligible : ""));
   if (calibration_only) {
     rewrite_canonically(e, folder);
     return folder;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/quadrotor.hpp"
 
 namespace mppi_jump::experiment {
 
@@ -44,6 +45,20 @@ TaskOutcome quadrotor_crash_outcome(const Matrix& states, bool aborted) {
     if (states(2, t) < 0) return {false, "crash: below the floor (z < 0) at step " + std::to_string(t)};
   if (aborted) return {false, "crash: the state left the finite numbers"};
   return {true, "no crash"};
+}
+
+std::unique_ptr<System> with_task_tolerance(std::unique_ptr<System> system, const SuccessTolerances& rule) {
+  if (const auto* cartpole = dynamic_cast<const CartPole*>(system.get())) {
+    CartPoleParameters p = cartpole->parameters();
+    p.success_angle = rule.task_angle;
+    return std::make_unique<CartPole>(p);
+  }
+  if (const auto* quadrotor = dynamic_cast<const Quadrotor*>(system.get())) {
+    QuadrotorParameters p = quadrotor->parameters();
+    p.success_radius = rule.target_radius;
+    return std::make_unique<Quadrotor>(p);
+  }
+  return system;
 }
 
 }  // namespace mppi_jump::experiment

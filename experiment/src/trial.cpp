@@ -9,17 +9,23 @@ namespace mppi_jump::experiment {
 using namespace mppi_jump::engine;
 using nlohmann::json;
 
-Trial run_trial(const Experiment& e, const System& system, const json& candidate, const ExperimentRow& row,
-                const ExperimentController& controller, int trial, std::uint64_t seed) {
-  const Config c = trial_config(e, candidate, row, controller, seed);
-  const MpcSettings settings = make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));
+std::unique_ptr<System> trial_system(const Experiment& e, int candidate, const Config& config) {
+  return with_task_tolerance(make_system(config), e.candidate_success.at(static_cast<std::size_t>(candidate)));
+}
+
+Trial run_trial(const Experiment& e, int candidate, const ExperimentRow& row, const ExperimentController& controller,
+                int trial, std::uint64_t seed) {
+  const Config c = trial_config(e, e.candidates.at(static_cast<std::size_t>(candidate)), row, controller, seed);
+  const std::unique_ptr<System> system = trial_system(e, candidate, c);
+  const MpcSettings settings = make_mpc_settings(c, *system, static_cast<std::uint64_t>(trial));
+  const SuccessTolerances& rule = e.candidate_success.at(static_cast<std::size_t>(candidate));
   Trial t;
   // Every trial on the optimized implementation (the reference's numbers bit for bit, faster).
-  t.episode = find_implementation("optimized").run_episode(system, settings, {}, nullptr, {});
+  t.episode = find_implementation("optimized").run_episode(*system, settings, {}, nullptr, {});
   const EpisodeResult& ep = t.episode;
   const TaskOutcome outcome = e.success_rule == "cartpole_balance"
                                   ? (ep.aborted ? TaskOutcome{false, "aborted: " + ep.abort_reason}
-                                                : cartpole_balance_outcome(ep.states, c.dt, e.balance))
+                                                : cartpole_balance_outcome(ep.states, c.dt, rule.balance))
                                   : quadrotor_crash_outcome(ep.states, ep.aborted);
   const EpisodeSummary summary = summarize_episode(ep);
   const bool averaged = !ep.effective_sample_sizes.empty();

@@ -74,7 +74,7 @@ M = [
  ("out-paired-only-old-all", "engine/src/files.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
  ("out-paired-cost-old-from-new", "engine/src/files.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
  ("rep-pair-self", "experiment/src/analysis.cpp", "const bool b = done.at(job_key(false, r, other, t))", "const bool b = done.at(job_key(false, r, other, (t + 1) % e.trials))", "reproduce: pairs trial t with the other's t+1"),
- ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
+ ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, *system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, *system, 0);", "reproduce: every trial is trial 0"),
  # optimized/src/mpc.cpp
  ("opt-episode-alpha-1", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, 1.0, x, controls, k);", "optimized episode ignores alpha"),
  ("opt-episode-k-0", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, step_size, x, controls, 0);", "optimized episode: k = 0 always"),

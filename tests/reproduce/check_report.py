@@ -9,10 +9,13 @@ of the committed results: the per-trial trajectories are not committed), Fig. 6'
 variance is not recomputed, and the output says so; everything else is.
 
 Independent of experiment/ (analysis.cpp, report.cpp): the Wilson interval, the exact McNemar test, the quantiles,
-the calibration rule (its choice), the new >= old and "perfect" verdicts, Fig. 6's total
-variance and Fig. 1's trial are written again here from their definitions (standard library
-only), and compared with summary.json and report.md. Not recomputed: the trend and spread
-verdicts' wording (their inputs, the counts and total variances, are).
+the calibration rule (its choice: the ESS rule, or the matched_regime rule of
+docs/reproduction/preregistration.md §1 from calibration.jsonl's candidate and calibration_row
+fields), the tolerances applied (a candidate's "success" overrides), the new >= old and
+"perfect" verdicts, Fig. 6's total variance and Fig. 1's trial are written again here from their
+definitions (standard library only), and compared with summary.json and report.md. Not
+recomputed: the trend and spread verdicts' wording (their inputs, the counts and total
+variances, are).
 """
 import csv
 import json
@@ -79,6 +82,18 @@ def check_experiment(d):
         check(r["key"] == f"t/{r['row']}/{r['controller']}/{r['trial']}", f"{d}: key {r['key']}")
 
     # Calibration: the written rule.
+    if e["calibration"].get("method", "ess") == "matched_regime":
+        check_matched_regime(d, e, summary, report, cal)
+    else:
+        check_ess_rule(d, e, summary, report, cal)
+    check_tolerances(d, e, summary, report)
+    check_rows(d, e, summary, report, trials, K, names, by)
+
+
+# The ESS rule (calibration.method ess, the default): eligible when the median ESS of new and old
+# is at least min_ess_fraction of M; the most successes of new + old; ties the larger ESS, then
+# the earlier candidate.
+def check_ess_rule(d, e, summary, report, cal):
     C, ct = len(e["calibration"]["candidates"]), e["calibration"]["trials"]
     cby = {(r["row"], r["controller"], r["trial"]): r for r in cal}
     check(len(cby) == len(cal) == C * 2 * ct, f"{d}: calibration incomplete")
@@ -103,6 +118,88 @@ def check_experiment(d):
     check(f"| {best} | `" in report and "**chosen**" in report.split(f"| {best} | `")[1].split("\n")[0],
           f"{d}: report does not mark candidate {best} chosen")
 
+
+# The matched_regime rule (preregistration §1), from the records alone: each calibration record
+# names its candidate and calibration row (its key's row is the unit candidate·2 + i, i = 0 the
+# mild row, 1 the target row). Eligible: new and old each succeed (the table's rule and the task
+# rule together) in at least min_mild_successes of the trials at the mild row; chosen: the
+# eligible candidate whose old successes at the target row are closest to target_old_rate ×
+# trials, ties (within 1e-9) by candidate order; none eligible: the closest among all, and the
+# report's first line says so. Only those counts are read: never new at the target row, nor ESS.
+def check_matched_regime(d, e, summary, report, cal):
+    c = e["calibration"]
+    C, ct = len(c["candidates"]), c["trials"]
+    mild, target_row, least = c["mild_row"], c["target_row"], c["min_mild_successes"]
+    units = [mild, target_row]
+    by = {}
+    for r in cal:
+        k, i = r.get("candidate"), r.get("calibration_row")
+        check(isinstance(k, int) and 0 <= k < C and i in units, f"{d}: calibration record {r['key']} names no candidate and row")
+        if not (isinstance(k, int) and i in units):
+            continue
+        check(r["row"] == k * 2 + units.index(i), f"{d}: calibration record {r['key']} is not unit {k}·2 + row {i}")
+        check(r["key"] == f"c/{r['row']}/{r['controller']}/{r['trial']}", f"{d}: key {r['key']}")
+        by[(k, i, r["controller"], r["trial"])] = r
+    check(len(by) == len(cal) == C * 2 * 2 * ct, f"{d}: calibration incomplete")
+
+    def successes(k, row, name):
+        return sum(by[(k, row, name, t)]["success"] and by[(k, row, name, t)]["task_success"] for t in range(ct))
+
+    target = c["target_old_rate"] * ct
+    counts = [(successes(k, mild, "new"), successes(k, mild, "old"), successes(k, target_row, "old")) for k in range(C)]
+    eligible = [k for k in range(C) if counts[k][0] >= least and counts[k][1] >= least]
+    pool = eligible or list(range(C))
+    best = pool[0]
+    for k in pool:
+        if abs(counts[k][2] - target) < abs(counts[best][2] - target) - 1e-9:
+            best = k
+    check(summary.get("calibration_method") == "matched_regime", f"{d}: summary does not name the matched_regime method")
+    check(summary["chosen_candidate"] == best, f"{d}: chosen candidate {summary['chosen_candidate']} != {best}")
+    check(summary.get("no_candidate_eligible") == (not eligible), f"{d}: no_candidate_eligible")
+    close(summary["calibration_target"], target, f"{d}: calibration target")
+    for k in range(C):
+        got = summary["calibration"][k]
+        check(got["successes"] == {"new": counts[k][0], "old": counts[k][1]}, f"{d}: calibration {k} mild-row successes")
+        check(got["target_successes"] == {"new": successes(k, target_row, "new"), "old": counts[k][2]},
+              f"{d}: calibration {k} target-row successes")
+        check(got["eligible"] == (k in eligible), f"{d}: calibration {k} eligibility")
+        close(got["distance_to_target"], abs(counts[k][2] - target), f"{d}: calibration {k} distance")
+    row = report.split(f"| {best} | `")
+    check(len(row) > 1 and "**chosen**" in row[1].split("\n")[0], f"{d}: report does not mark candidate {best} chosen")
+    first = report.split("\n", 1)[0]
+    check(first.startswith("**No candidate was eligible") == (not eligible),
+          f"{d}: report's first line {'does not say' if not eligible else 'says'} that no candidate was eligible")
+
+
+# The tolerances of the chosen candidate (its "success" object over the experiment's, over the
+# systems' defaults) judge the table; the summary and the report state them when any candidate
+# (or the experiment) sets one.
+def check_tolerances(d, e, summary, report):
+    chosen = e["calibration"]["candidates"][summary["chosen_candidate"]]
+    rule = e["success"]["rule"]
+    if rule == "cartpole_balance":
+        t = {"balance_angle": 0.3, "hold_time": 0.5, "loss_angle": 1.5707963267948966, "final_window": 1.0,
+             "task_angle": 0.3}
+    else:
+        t = {"target_radius": 1.0}
+    defaults = dict(t)
+    t.update({k: v for k, v in e["success"].items() if k != "rule"})
+    stated = any("success" in c for c in e["calibration"]["candidates"]) or t != defaults
+    t.update(chosen.get("success", {}))
+    check(("success_tolerances" in summary) == stated, f"{d}: summary's success_tolerances {'missing' if stated else 'unexpected'}")
+    if not stated:
+        return
+    got = dict(summary["success_tolerances"])
+    check(got.pop("rule", None) == rule, f"{d}: success_tolerances rule")
+    check(set(got) == set(t) and all(abs(got[k] - t[k]) <= 1e-12 for k in t), f"{d}: success_tolerances {got} != {t}")
+    if rule == "cartpole_balance":
+        check(f"the system's task rule task_angle {t['task_angle']:g} rad" in report, f"{d}: report lacks the task angle")
+        check(f"balanced (within {t['balance_angle']:g} rad of upright" in report, f"{d}: report lacks the balance angle")
+    else:
+        check(f"the system's task rule target_radius {t['target_radius']:g} m" in report, f"{d}: report lacks the target radius")
+
+
+def check_rows(d, e, summary, report, trials, K, names, by):
     # Rows.
     counts = {}
     for i, row in enumerate(e["rows"]):

@@ -4,7 +4,9 @@
 # append cut mid-line, each byte-identical to it; other arguments in the same folder refused;
 # GNU parallel running 3 shards (Table II's reusing one --calibration-only run) and `merge`
 # byte-identical to it; a folder grown by a controller; every report number
-# recomputed by check_report.py; the six figures drawn.
+# recomputed by check_report.py; the six figures drawn; a tiny matched-regime experiment
+# (tiny_matched.json): its rule re-derived, --calibration-only and --calibration-from shards,
+# resume, and no eligible candidate.
 # Usage: test_pipeline.sh MPPI_JUMP_BINARY SOURCE_DIR WORK_DIR
 set -euo pipefail
 bin=$1 src=$2 work=$3
@@ -196,4 +198,52 @@ set -e
 same "$work/one" "$work/merged"
 cmp -s "$work/one/table2/bands.csv" "$work/merged/table2/bands.csv" || fail "merged bands.csv differs"
 [ -s "$work/merged/figures/figure6.png" ] || fail "merge did not draw the figures"
+# 7. A matched-regime experiment (preregistration §1; tiny_matched.json, three candidates of the
+#    design's knobs): its calibration runs in units of (candidate, mild or target row) whose
+#    records name both, and check_report.py re-derives the matched_regime choice from them (the
+#    tie of candidates 1 and 2 goes to 1). --calibration-only once, then two shards with
+#    --calibration-from and a merge: the bytes of one run. A calibration cut mid-way resumes to
+#    the same bytes. With no candidate eligible, the report's first line says so.
+tm="$src/tiny_matched.json"
+same_matched() {
+  for f in manifest.json calibration.jsonl trials.jsonl report.md summary.json trials.csv; do
+    cmp -s "$1/$3/$f" "$2/$3/$f" || fail "$1/$3/$f differs from $2/$3/$f"
+  done
+}
+"$bin" reproduce table1 --experiment "$tm" --out "$work/matched" --no-figures 2>/dev/null
+/usr/bin/python3 "$src/check_report.py" "$work/matched"
+/usr/bin/python3 - "$work/matched/tiny-matched" <<'PY'
+import json, sys
+d = sys.argv[1]
+s = json.load(open(d + '/summary.json'))
+if (s['chosen_candidate'], s['no_candidate_eligible']) != (1, False):
+    sys.exit(f"FAIL: matched regime chose {s['chosen_candidate']} (none eligible: {s['no_candidate_eligible']}), want 1")
+cal = [json.loads(l) for l in open(d + '/calibration.jsonl')]
+if len(cal) != 3 * 2 * 2 * 2 or {(r['candidate'], r['calibration_row']) for r in cal} != {(k, i) for k in range(3) for i in (0, 1)}:
+    sys.exit('FAIL: the matched calibration records do not cover every candidate on both rows')
+if any(r['steps_executed'] != 60 for r in map(json.loads, open(d + '/trials.jsonl'))):
+    sys.exit("FAIL: the table's trials did not run the chosen candidate's 60 steps")
+PY
+"$bin" reproduce table1 --experiment "$tm" --out "$work/matched-cal" --calibration-only 2>/dev/null
+[ ! -s "$work/matched-cal/tiny-matched/trials.jsonl" ] || fail "matched --calibration-only ran table trials"
+cmp -s "$work/matched-cal/tiny-matched/calibration.jsonl" "$work/matched/tiny-matched/calibration.jsonl" \
+  || fail "matched --calibration-only: calibration.jsonl differs from one run's"
+for i in 0 1; do
+  "$bin" reproduce table1 --experiment "$tm" --out "$work/matched-shard$i" --shard $i/2 --no-figures \
+    --calibration-from "$work/matched-cal" 2>/dev/null
+  ! grep -q '"key":"c/' "$work/matched-shard$i/tiny-matched/timing.jsonl" || fail "matched shard $i reran the calibration"
+done
+"$bin" reproduce merge --out "$work/matched-merged" --from "$work/matched-shard0" --from "$work/matched-shard1" >/dev/null 2>&1
+same_matched "$work/matched" "$work/matched-merged" tiny-matched
+mkdir -p "$work/matched-cut/tiny-matched"
+cp "$work/matched/tiny-matched/manifest.json" "$work/matched-cut/tiny-matched/"
+head -n 7 "$work/matched/tiny-matched/calibration.jsonl" > "$work/matched-cut/tiny-matched/calibration.jsonl"
+"$bin" reproduce table1 --experiment "$tm" --out "$work/matched-cut" --no-figures 2>/dev/null
+same_matched "$work/matched" "$work/matched-cut" tiny-matched
+sed 's/3\.2/0.01/g; s/"name": "tiny-matched"/"name": "tiny-matched-none"/' "$tm" > "$work/matched-none.json"
+"$bin" reproduce table1 --experiment "$work/matched-none.json" --out "$work/matched-none" --no-figures 2>/dev/null
+/usr/bin/python3 "$src/check_report.py" "$work/matched-none"
+head -n 1 "$work/matched-none/tiny-matched-none/report.md" | grep -q '^\*\*No candidate was eligible' \
+  || fail "no eligible candidate, and the report's first line does not say so"
+
 echo "reproduce pipeline: all checks passed"

@@ -209,6 +209,16 @@ std::string experiment_with(const std::string& from, const std::string& to) {
   return text.replace(at, from.size(), to);
 }
 
+// `text` with `from` replaced by `to` (which must be found).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) {
+    table_problems().push_back("replaced: '" + from + "' not found");
+    return text;
+  }
+  return text.replace(at, from.size(), to);
+}
+
 const std::string kQuadSym = R"({"system": "quadrotor", "samples": 4, "horizon": 3, "steps": 2, )";
 
 std::vector<Case> cases() {
@@ -318,6 +328,26 @@ std::vector<Case> cases() {
       {"RunCheckpointIsAResultsFile", "run", C::resume_file, "run " + T + " --checkpoint r.json",
        {"invalid checkpoint", "'r.json' has format \"mppi-jump compare results 1\"", "expected \"mppi-jump checkpoint 1\""},
        {prelude("compare " + T + " --results r.json")}},
+      // The matched regime's settings (preregistration §1): Σ_J's reading and the cart pole's w_x.
+      {"RunSigmaJReadingUnknown", "run", C::bad_value, "run --sigma-j-reading variance " + T + " --trajectory t.csv",
+       {"invalid sigma_j_reading", "covariance", "standard_deviation", "'variance'"}, {sentinel("t.csv")}},
+      {"RunSigmaJStandardDeviationNegative", "run", C::bad_value,
+       "run --sigma-j-reading standard_deviation --sigma-j -1 " + T + " --trajectory t.csv",
+       {"invalid sigma_j", "standard deviations", ">= 0"}, {sentinel("t.csv")}},
+      {"RunConfigSigmaJStandardDeviationMatrix", "run", C::matrix, "run --config c.json " + T,
+       {"invalid sigma_j", "standard deviations", "not a full matrix"},
+       {file("c.json", R"({"sigma_j_reading": "standard_deviation", "sigma_j": [[1.0]]})")}},
+      {"RunCartPositionWeightOnTheQuadrotor", "run", C::field,
+       "run --system quadrotor --cart-position-weight 10 " + T + " --trajectory t.csv",
+       {"invalid cart_position_weight", "the cart pole's weight w_x", "'quadrotor' has none"}, {sentinel("t.csv")}},
+      {"RunCartPositionWeightNegative", "run", C::bad_value, "run --cart-position-weight -2 " + T,
+       {"invalid cart_position_weight", ">= 0"}},
+      {"RunCartPositionWeightNaN", "run", C::bad_value, "run --cart-position-weight nan " + T,
+       {"invalid cart_position_weight", "finite number"}},
+      {"RunCheckpointOfAnotherCartPositionWeight", "run", C::resume_file,
+       "run " + T + " --cart-position-weight 10 --checkpoint ck.json",
+       {"invalid checkpoint", "cart_position_weight is missing in the file, 10.0 now"},
+       {prelude("run " + T + " --checkpoint ck.json")}},
 
       // ---------------- compare ----------------
       {"CompareTrialsZero", "compare", C::count, "compare " + T + " --trials 0 --results r.json",
@@ -564,6 +594,48 @@ std::vector<Case> cases() {
        {"invalid calibration-from", "ran another experiment"},
        {file("e.json", kExperiment), prelude("reproduce table1 --experiment e.json --calibration-only --out c"),
         file("e2.json", experiment_with("\"lambda\": 1.0", "\"lambda\": 2.0"))}},
+      // The matched regime's experiment fields (preregistration §1).
+      {"ReproduceExperimentCalibrationMethodUnknown", "reproduce", C::bad_value, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.method", "ess", "matched_regime", "'closest'"},
+       {file("e.json", experiment_with("\"trials\": 1, \"candidates\"", "\"trials\": 1, \"method\": \"closest\", \"candidates\""))}},
+      {"ReproduceExperimentMatchedRowsEqual", "reproduce", C::field, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.target_row", "must differ from mild_row"},
+       {file("e.json", experiment_with("\"trials\": 1, \"candidates\"",
+                                       "\"trials\": 1, \"method\": \"matched_regime\", \"mild_row\": 0, \"target_row\": 0, "
+                                       "\"target_old_rate\": 0.5, \"min_mild_successes\": 1, \"candidates\""))}},
+      {"ReproduceExperimentMatchedRowOutOfRange", "reproduce", C::bad_value, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.target_row", "0..0"},
+       {file("e.json", experiment_with("\"trials\": 1, \"candidates\"",
+                                       "\"trials\": 1, \"method\": \"matched_regime\", \"mild_row\": 0, \"target_row\": 1, "
+                                       "\"target_old_rate\": 0.5, \"min_mild_successes\": 1, \"candidates\""))}},
+      {"ReproduceExperimentMatchedMinAboveTrials", "reproduce", C::count, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.min_mild_successes", "0..1"},
+       {file("e.json", replaced(experiment_with("\"trials\": 1, \"candidates\"",
+                                                "\"trials\": 1, \"method\": \"matched_regime\", \"mild_row\": 0, \"target_row\": 1, "
+                                                "\"target_old_rate\": 0.5, \"min_mild_successes\": 2, \"candidates\""),
+                                "\"rows\": [{", "\"rows\": [{\"label\": \"two\", \"settings\": {\"nu\": 0.25}}, {"))}},
+      {"ReproduceExperimentMatchedRateAboveOne", "reproduce", C::bad_value, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.target_old_rate", "[0, 1]", "61"},
+       {file("e.json", replaced(experiment_with("\"trials\": 1, \"candidates\"",
+                                                "\"trials\": 1, \"method\": \"matched_regime\", \"mild_row\": 0, \"target_row\": 1, "
+                                                "\"target_old_rate\": 61, \"min_mild_successes\": 1, \"candidates\""),
+                                "\"rows\": [{", "\"rows\": [{\"label\": \"two\", \"settings\": {\"nu\": 0.25}}, {"))}},
+      {"ReproduceExperimentMatchedRowGiven", "reproduce", C::field, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.row", "belongs to the ess method"},
+       {file("e.json", experiment_with("\"trials\": 1, \"candidates\"",
+                                       "\"trials\": 1, \"row\": 0, \"method\": \"matched_regime\", \"candidates\""))}},
+      {"ReproduceExperimentCandidateToleranceUnknown", "reproduce", C::field, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.candidates[0].success.target_radius", "balance_angle, hold_time"},
+       {file("e.json", experiment_with("[{\"lambda\": 1.0}]", "[{\"lambda\": 1.0, \"success\": {\"target_radius\": 2}}]"))}},
+      {"ReproduceExperimentCandidateToleranceNegative", "reproduce", C::bad_value, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.candidates[0].success.balance_angle", "> 0"},
+       {file("e.json", experiment_with("[{\"lambda\": 1.0}]", "[{\"lambda\": 1.0, \"success\": {\"balance_angle\": -1}}]"))}},
+      {"ReproduceExperimentCandidateToleranceString", "reproduce", C::wrong_type, "reproduce table1 --experiment e.json --out o",
+       {"invalid experiment.calibration.candidates[0].success.task_angle", "number"},
+       {file("e.json", experiment_with("[{\"lambda\": 1.0}]", "[{\"lambda\": 1.0, \"success\": {\"task_angle\": \"wide\"}}]"))}},
+      {"ReproduceExperimentCandidateCartWeightNegative", "reproduce", C::bad_value, "reproduce table1 --experiment e.json --out o",
+       {"invalid cart_position_weight", ">= 0", "experiment.calibration.candidates[0]"},
+       {file("e.json", experiment_with("[{\"lambda\": 1.0}]", "[{\"lambda\": 1.0, \"cart_position_weight\": -2}]"))}},
       {"ReproduceCalibrationOnlySharded", "reproduce", C::field,
        "reproduce table1 --experiment e.json --shard 0/2 --calibration-only --out o",
        {"invalid calibration-only", "no --shard"}, {file("e.json", kExperiment)}},

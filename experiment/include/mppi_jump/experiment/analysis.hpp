@@ -65,7 +65,7 @@ struct Figure1Choice {
 struct Analysis {
   std::vector<CandidateSummary> calibration;
   int chosen = 0;
-  bool collapsed = false;  // no candidate reached min_ess_fraction
+  bool collapsed = false;  // no candidate was eligible (ess: none reached min_ess_fraction)
   std::vector<RowAnalysis> rows;
   bool any_trajectories = false;
   std::vector<Verdict> findings;         // on the success counts

@@ -53,7 +53,8 @@ struct Folder {
 /// With `repair`, interrupted appends at the ends of the .jsonl files are cut off.
 Folder load_folder(const std::filesystem::path& dir, bool repair);
 
-/// The jobs of a phase: rows (calibration: candidates) x trials x controllers.
+/// The jobs of a phase: rows (calibration: its units, candidates x calibration rows) x trials x
+/// controllers.
 struct Phase {
   int rows, trials;
   std::vector<std::string> names;
