@@ -1,7 +1,7 @@
 // The matched regime's code (docs/reproduction/preregistration.md §1): a calibration
 // candidate's success tolerances, the calibration rule matched_regime (its boundaries, its
 // ties, no eligible candidate, and that it reads nothing it must not), the calibration's units
-// (candidate x row), and that the shipped experiments'
+// (candidate x row), the experiment files as pre-registered, and that the shipped experiments'
 // reports are regenerated from the committed records byte for byte (the defaults keep every
 // output).
 #include <gtest/gtest.h>
@@ -368,6 +368,122 @@ TEST(MatchedRegimeCalibration, BadFieldsAreRefusedNamingTheFieldAndTheRange) {
   json j = small_cartpole({{"seed", 9}, {"trials", 3}, {"mild_row", 0}, {"candidates", {{{"lambda", 1.0}}}}});
   EXPECT_NE(error_of(j).find("experiment.calibration.mild_row: belongs to the matched_regime method"), std::string::npos)
       << error_of(j);
+}
+
+// ---- the experiment files, as pre-registered -------------------------------------------------------
+
+namespace {
+
+json matched_file(const std::string& name) {
+  std::ifstream in(std::string(MPPI_JUMP_EXPERIMENTS_DIR) + "/" + name + ".json");
+  EXPECT_TRUE(in) << name;
+  return json::parse(in);
+}
+
+}  // namespace
+
+// §1: today's reading first, the last knob varying fastest; every knob's values, today's first.
+TEST(MatchedRegimeFiles, TheCandidatesInThePreRegisteredOrder) {
+  const json t1 = matched_file("table1-matched")["calibration"]["candidates"];
+  ASSERT_EQ(t1.size(), 72u);
+  std::size_t i = 0;
+  for (const char* scaling : {"algorithm1", "sde", "dt"})
+    for (const char* reading : {"covariance", "standard_deviation"})
+      for (const int steps : {500, 250, 1000})  // 10 s (today), 5 s, 20 s at Δt = 0.02
+        for (const double angle : {0.3, 0.5})
+          for (const double wx : {1.0, 10.0}) {
+            const json want = {{"jump_scaling", scaling},
+                               {"sigma_j_reading", reading},
+                               {"steps", steps},
+                               {"success", {{"balance_angle", angle}, {"task_angle", angle}}},
+                               {"cart_position_weight", wx}};
+            EXPECT_EQ(t1[i], want) << i;
+            ++i;
+          }
+  const json t2 = matched_file("table2-matched")["calibration"]["candidates"];
+  ASSERT_EQ(t2.size(), 36u);
+  i = 0;
+  for (const char* scaling : {"algorithm1", "sde", "dt"})
+    for (const char* reading : {"covariance", "standard_deviation"})
+      for (const int steps : {600, 300, 1200})  // 6 s (today), 3 s, 12 s at Δt = 0.01
+        for (const double radius : {1.0, 2.0}) {
+          const json want = {{"jump_scaling", scaling}, {"sigma_j_reading", reading}, {"steps", steps},
+                             {"success", {{"target_radius", radius}}}};
+          EXPECT_EQ(t2[i], want) << i;
+          ++i;
+        }
+}
+
+TEST(MatchedRegimeFiles, SeedsRowsControllersAndTheShippedReading) {
+  struct Want {
+    const char* name;
+    const char* shipped;
+    std::uint64_t seed, calibration_seed;
+    int mild, target;
+    double rate;
+  };
+  for (const Want& w : {Want{"table1-matched", "table1", 20173101, 90000101, 0, 3, 0.61},
+                        Want{"table2-matched", "table2", 20173201, 90000201, 0, 3, 0.87}}) {
+    SCOPED_TRACE(w.name);
+    const Experiment e = parse_experiment(matched_file(w.name));  // every combination valid settings
+    const Experiment shipped = parse_experiment(shipped_experiment(w.shipped));
+    EXPECT_EQ(e.name, w.name);
+    EXPECT_EQ(e.trials, 100);
+    EXPECT_EQ(e.seed, w.seed);
+    EXPECT_EQ(e.calibration_seed, w.calibration_seed);
+    EXPECT_EQ(e.calibration_trials, 20);
+    EXPECT_EQ(e.calibration_method, "matched_regime");
+    EXPECT_EQ(e.mild_row, w.mild);
+    EXPECT_EQ(e.target_row, w.target);
+    EXPECT_EQ(e.target_old_rate, w.rate);
+    EXPECT_EQ(e.min_mild_successes, 18);
+    // Neither a shipped table's seed nor a calibration's.
+    for (const std::uint64_t used : {20170101ull, 20170202ull, 90000001ull, 90000002ull, 90000003ull}) {
+      EXPECT_NE(e.seed, used);
+      EXPECT_NE(e.calibration_seed, used);
+    }
+    // The shipped rows and success rule.
+    EXPECT_EQ(e.source["rows"], shipped.source["rows"]);
+    EXPECT_EQ(e.source["success"], shipped.source["success"]);
+    EXPECT_EQ(e.figure1_row, shipped.figure1_row);
+    // The controllers: new, old, new-sg (baseline old-sg), old-sg.
+    ASSERT_EQ(e.controllers.size(), 4u);
+    const std::vector<std::tuple<std::string, std::string, std::string, std::string>> controllers = {
+        {"new", "new", "is", ""}, {"old", "old", "is", ""}, {"new-sg", "new", "sg", "old-sg"}, {"old-sg", "old", "sg", ""}};
+    for (std::size_t c = 0; c < 4; ++c) {
+      EXPECT_EQ(e.controllers[c].name, std::get<0>(controllers[c]));
+      EXPECT_EQ(e.controllers[c].settings, json({{"controller", std::get<1>(controllers[c])}, {"law", std::get<2>(controllers[c])}}));
+      EXPECT_EQ(e.controllers[c].baseline, std::get<3>(controllers[c]));
+    }
+  }
+  // The mild and target rows are §1's.
+  const Experiment t1 = parse_experiment(matched_file("table1-matched"));
+  EXPECT_EQ(t1.rows[t1.mild_row].label, "ν=0.25, Σ_J=1");
+  EXPECT_EQ(t1.rows[t1.target_row].label, "ν=0.25, Σ_J=3");
+  const Experiment t2 = parse_experiment(matched_file("table2-matched"));
+  EXPECT_EQ(t2.rows[t2.mild_row].label, "ν=0.2, Σ_J=5");
+  EXPECT_EQ(t2.rows[t2.target_row].label, "ν=0.2, Σ_J=30");
+  // The controllers keep the shipped tables' calibrated reading: every trial's settings are the
+  // shipped chosen candidate's but for the knobs of the matched candidate.
+  const std::set<std::string> knobs = {"jump_scaling", "sigma_j_reading", "steps", "cart_position_weight"};
+  for (const auto& [matched, shipped_name] : {std::pair{&t1, "table1"}, std::pair{&t2, "table2"}}) {
+    const Experiment shipped = parse_experiment(shipped_experiment(shipped_name));
+    const json summary = json::parse(std::ifstream(std::string(MPPI_JUMP_EXPERIMENTS_DIR) + "/../docs/reproduction/" +
+                                                   shipped_name + "/summary.json"));
+    const json& chosen = shipped.candidates[summary["chosen_candidate"].get<std::size_t>()];
+    for (std::size_t k = 0; k < matched->candidates.size(); ++k)
+      for (std::size_t r = 0; r < matched->rows.size(); ++r)
+        for (std::size_t c = 0; c < matched->controllers.size(); ++c) {
+          json got = to_json(trial_config(*matched, matched->candidates[k], matched->rows[r], matched->controllers[c], 1));
+          json want = to_json(trial_config(shipped, chosen, shipped.rows[r], matched->controllers[c], 1));
+          for (const auto& key : knobs) got.erase(key), want.erase(key);
+          ASSERT_EQ(got, want) << shipped_name << " candidate " << k << " row " << r << " controller " << c;
+          // Every combination builds its system and settings (what a run does first).
+          const Config config = trial_config(*matched, matched->candidates[k], matched->rows[r], matched->controllers[c], 1);
+          ASSERT_NO_THROW((void)make_mpc_settings(config, *trial_system(*matched, static_cast<int>(k), config)));
+        }
+  }
+  EXPECT_EQ(t1.candidates.size() * t1.rows.size() * t1.controllers.size(), 72u * 6 * 4);
 }
 
 // ---- the defaults keep every byte ------------------------------------------------------------------
