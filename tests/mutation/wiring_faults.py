@@ -46,7 +46,7 @@ M = [
  ("mpc-R-lambda-1", "reference/src/mpc.cpp", "      sampler_settings.lambda);\n\n  int executed", "      1.0);\n\n  int executed", "running cost's R with lambda 1"),
  # engine/src/settings.cpp: make_mpc_settings
  ("cfg-true-sigma-c", "engine/src/settings.cpp", "s.true_noise.sigma_d = s.sampler.sigma_d;", "s.true_noise.sigma_d = c.exploration * s.sampler.sigma_d;", "true Sigma_D scaled by c"),
- ("cfg-true-sigmaj-from-d", "engine/src/settings.cpp", "s.true_noise.sigma_j = c.sigma_j.resolve(\"sigma_j\", system.jump_dim());", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
+ ("cfg-true-sigmaj-from-d", "engine/src/settings.cpp", "s.true_noise.sigma_j = jump_covariance(c, system.jump_dim());", "s.true_noise.sigma_j = s.sampler.sigma_d.topLeftCorner(system.jump_dim(), system.jump_dim());", "true Sigma_J copied from Sigma_D"),
  ("cfg-true-nu-controller", "engine/src/settings.cpp", "s.true_noise.jump_rate = c.nu;", "s.true_noise.jump_rate = s.controller == Controller::jump_aware ? c.nu : 0.0;", "old controller's world never jumps"),
  ("cfg-true-trial-0", "engine/src/settings.cpp", "s.true_noise.trial = trial;", "s.true_noise.trial = 0;", "all trials share the disturbances"),
  ("cfg-true-seed-trial", "engine/src/settings.cpp", "s.true_noise.seed = c.seed;", "s.true_noise.seed = s.sampler.seed;", "true seed = sampler seed"),
@@ -74,7 +74,7 @@ M = [
  ("out-paired-only-old-all", "engine/src/files.cpp", "s.only_old += so && !sn;", "s.only_old += so;", "compare: old's discordant count counts all its successes"),
  ("out-paired-cost-old-from-new", "engine/src/files.cpp", "s.mean_cost_old += (*o)[\"running_cost\"]", "s.mean_cost_old += (*n)[\"running_cost\"]", "compare: old's mean cost from new's records"),
  ("rep-pair-self", "experiment/src/analysis.cpp", "const bool b = done.at(job_key(false, r, other, t))", "const bool b = done.at(job_key(false, r, other, (t + 1) % e.trials))", "reproduce: pairs trial t with the other's t+1"),
- ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, system, 0);", "reproduce: every trial is trial 0"),
+ ("rep-trial-0", "experiment/src/trial.cpp", "make_mpc_settings(c, *system, static_cast<std::uint64_t>(trial));", "make_mpc_settings(c, *system, 0);", "reproduce: every trial is trial 0"),
  # optimized/src/mpc.cpp
  ("opt-episode-alpha-1", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, 1.0, x, controls, k);", "optimized episode ignores alpha"),
  ("opt-episode-k-0", "optimized/src/mpc.cpp", "return optimizer->iterate(law, step_size, x, controls, k);", "return optimizer->iterate(law, step_size, x, controls, 0);", "optimized episode: k = 0 always"),
