@@ -98,6 +98,30 @@ std::pair<double, double> mean_and_variance_of_mean(const std::vector<double>& x
   return {m, ss / (static_cast<double>(x.size()) - 1) / static_cast<double>(x.size())};
 }
 
+// The self-normalised estimate Σ w φ / Σ w (w = exp(log_w), shifted by its maximum for range) of
+// E_P[φ] with φ = S, and its delta-method variance Σ w²(φ − φ̂)²/(Σ w)²; also Σ (w/Σw)².
+struct SelfNormalised {
+  double estimate, variance, sum_of_squared_weights;
+};
+SelfNormalised self_normalised_estimate(const std::vector<double>& log_w, const std::vector<SampleRollout>& q) {
+  double top = -1e300;
+  for (double l : log_w) top = std::max(top, l);
+  double sw = 0, swg = 0;
+  for (std::size_t m = 0; m < q.size(); ++m) {
+    const double w = std::exp(log_w[m] - top);
+    sw += w;
+    swg += w * q[m].state_cost;
+  }
+  const double snis = swg / sw;
+  double v = 0, sw2 = 0;
+  for (std::size_t m = 0; m < q.size(); ++m) {
+    const double w = std::exp(log_w[m] - top) / sw;
+    v += w * w * (q[m].state_cost - snis) * (q[m].state_cost - snis);
+    sw2 += w * w;
+  }
+  return {snis, v, sw2};
+}
+
 void estimator_checks(const OneStepProblem& p, std::uint64_t seed, Checks& checks) {
   const double target = uncontrolled_expected_terminal_cost(p, kHorizon);
   const double log_constant = 0.5 * static_cast<double>(p.sigma_d.rows() * kHorizon) * std::log(p.exploration);
@@ -116,24 +140,10 @@ void estimator_checks(const OneStepProblem& p, std::uint64_t seed, Checks& check
   checks.check("likelihood ratio has mean 1", z_result(lr_mean, 1.0, lr_var, "mean of c^(pN/2) exp(-(S~ - S)/lambda)"));
   const auto [is_mean, is_var] = mean_and_variance_of_mean(weighted);
   checks.check("IS estimate of E_P[phi]", z_result(is_mean, target, is_var, "mean of (dP/dQ) phi"));
-  // self-normalised (constant-free) weights, shifted for range
-  double top = -1e300;
-  for (double l : log_w) top = std::max(top, l);
-  double sw = 0, swg = 0;
-  for (std::size_t m = 0; m < q.size(); ++m) {
-    const double w = std::exp(log_w[m] - top);
-    sw += w;
-    swg += w * q[m].state_cost;
-  }
-  const double snis = swg / sw;
-  double v = 0, sw2 = 0;
-  for (std::size_t m = 0; m < q.size(); ++m) {
-    const double w = std::exp(log_w[m] - top) / sw;
-    v += w * w * (q[m].state_cost - snis) * (q[m].state_cost - snis);
-    sw2 += w * w;
-  }
-  TestResult t = z_result(snis, target, v, "sum w phi / sum w");
-  t.detail += "; ESS fraction " + std::to_string(1.0 / sw2 / static_cast<double>(kSamples));
+  // self-normalised (constant-free) weights
+  const SelfNormalised sn = self_normalised_estimate(log_w, q);
+  TestResult t = z_result(sn.estimate, target, sn.variance, "sum w phi / sum w");
+  t.detail += "; ESS fraction " + std::to_string(1.0 / sn.sum_of_squared_weights / static_cast<double>(kSamples));
   checks.check("self-normalised estimate of E_P[phi]", t);
   // the closed form itself, against P-samples (independent stream)
   const std::vector<SampleRollout> pr = rollouts(p, fresh_seed(seed, 7), false);
@@ -168,21 +178,8 @@ void jump_law_checks(const OneStepProblem& p, const SamplerJumpLaw& law, std::ui
   checks.check("likelihood ratio has mean 1", z_result(lr_mean, 1.0, lr_var, "mean of dP/dQ"));
   const auto [is_mean, is_var] = mean_and_variance_of_mean(weighted);
   checks.check("IS estimate of E_P[phi]", z_result(is_mean, target, is_var, "mean of (dP/dQ) phi"));
-  double top = -1e300;
-  for (double l : log_w) top = std::max(top, l);
-  double sw = 0, swg = 0;
-  for (std::size_t m = 0; m < q.size(); ++m) {
-    const double w = std::exp(log_w[m] - top);
-    sw += w;
-    swg += w * q[m].state_cost;
-  }
-  const double snis = swg / sw;
-  double v = 0;
-  for (std::size_t m = 0; m < q.size(); ++m) {
-    const double w = std::exp(log_w[m] - top) / sw;
-    v += w * w * (q[m].state_cost - snis) * (q[m].state_cost - snis);
-  }
-  checks.check("self-normalised estimate of E_P[phi]", z_result(snis, target, v, "sum w phi / sum w"));
+  const SelfNormalised sn = self_normalised_estimate(log_w, q);
+  checks.check("self-normalised estimate of E_P[phi]", z_result(sn.estimate, target, sn.variance, "sum w phi / sum w"));
 }
 
 // νΔt = 0.3 in the world, half in the sampler; the sampler's marks 1.5 Σ_J. (Halving ν and
