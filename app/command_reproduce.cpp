@@ -15,8 +15,10 @@ Command add_reproduce_command(CLI::App& app) {
   cmd->add_option("--trials", f->trials, "trials per row and controller (default: the experiment's, 100)");
   cmd->add_option("--shard", f->shard, "i/n: run the i-th of n deterministic slices of the trials");
   cmd->add_option("--from", f->merge_from, "merge: a shard's --out folder (repeat for each)");
-  cmd->add_option("--experiment", f->experiment_file,
-                        "run this experiment file instead of the shipped table (see experiments/)");
+  cmd->add_option("--experiment", f->experiment_files,
+                  "run this experiment file instead of the shipped table (see experiments/); several files "
+                  "(listed after the target, or the option repeated) run one after the other, each into "
+                  "--out/<its name>");
   cmd->add_flag("!--no-figures", f->draw, "write the figure data but do not draw them");
   cmd->add_flag("--calibration-only", f->calibration_only,
                 "run the calibration alone and stop (then give its --out to each shard as --calibration-from)");

@@ -20,9 +20,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Experiment load_experiment(const ReproduceOptions& o, const std::string& target) {
-  if (!o.experiment_file.empty()) return read_experiment_file(o.experiment_file, o.trials);
-  return experiment_with_trials(shipped_experiment(target), o.trials);
+// The experiment files given, or else the shipped experiments the targets name. Two experiments
+// of one name would share a folder: refused.
+std::vector<Experiment> load_experiments(const ReproduceOptions& o, const std::vector<std::string>& tables) {
+  std::vector<Experiment> experiments;
+  if (!o.experiment_files.empty())
+    for (const auto& f : o.experiment_files) experiments.push_back(read_experiment_file(f, o.trials));
+  else
+    for (const auto& t : tables) experiments.push_back(experiment_with_trials(shipped_experiment(t), o.trials));
+  for (std::size_t i = 0; i < experiments.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (experiments[i].name == experiments[j].name)
+        throw InvalidSetting("experiment", "two files name the experiment " + engine::quote_input(experiments[i].name) +
+                                               " (they would share one folder): give each once");
+  return experiments;
 }
 
 }  // namespace
@@ -44,8 +55,9 @@ int run_reproduce(const ReproduceOptions& o) {
     else if (t == "merge") merge = true;
     else throw InvalidSetting("target", "must be table1, table2, figures, all or merge (got " + engine::quote_input(t) + ")");
   }
-  if (!o.experiment_file.empty()) {
-    if (tables.size() > 1 || figures) throw InvalidSetting("experiment", "runs one experiment: give one target, table1");
+  if (!o.experiment_files.empty()) {
+    if (tables.size() > 1 || figures)
+      throw InvalidSetting("experiment", "runs the experiment files given: give one target, table1");
     if (tables.empty() && !merge) tables = {"table1"};
   }
   if (merge) {
@@ -57,8 +69,7 @@ int run_reproduce(const ReproduceOptions& o) {
   }
 
   // Check everything before any work: experiments, folders.
-  std::vector<Experiment> experiments;
-  for (const auto& t : tables) experiments.push_back(load_experiment(o, t));
+  const std::vector<Experiment> experiments = load_experiments(o, tables);
   if (o.calibration_only && (shard.count > 1 || figures))
     throw InvalidSetting("calibration-only", "runs the calibration alone: give no --shard and no figures target");
   std::vector<std::vector<nlohmann::json>> imported(experiments.size());
@@ -69,6 +80,13 @@ int run_reproduce(const ReproduceOptions& o) {
   for (const auto& e : experiments) claim_folder(out / e.name, manifest_of(e, shard));
   for (std::size_t i = 0; i < experiments.size(); ++i)
     for (const auto& r : imported[i]) append_record(out / experiments[i].name / "calibration.jsonl", r);
+  // The study's whole work, counted before any runs (what the folders hold already is not work).
+  long study = 0;
+  for (const auto& e : experiments) study += count_jobs(e, load_folder(out / e.name, true), shard, o.calibration_only);
+  progress.start_study(study, static_cast<int>(experiments.size()));
+  if (experiments.size() > 1)
+    progress.line("[study] " + std::to_string(experiments.size()) + " experiments into " + out.string() + ": " +
+                  std::to_string(study) + " episodes to run");
   for (const auto& e : experiments) {
     const Folder folder = run_experiment(e, out / e.name, shard, progress, o.calibration_only);
     if (o.calibration_only) {

@@ -67,7 +67,7 @@ void run_jobs(const Experiment& e, Folder& folder, bool calibration, int chosen,
     if (!progress.tty && progress.ran > 0)
       progress.line("[" + e.name + "] " + (calibration ? "calibration" : "table") + ": trial " + std::to_string(t + 1) +
                     "/" + std::to_string(trials) + " done in every " + (calibration ? "candidate" : "row") + " (" +
-                    std::to_string(progress.done) + "/" + std::to_string(progress.total) + " episodes this run)");
+                    progress.counts() + ")");
   }
 }
 

@@ -56,3 +56,8 @@ gtest_discover_tests(matched_regime_tests PROPERTIES LABELS reproduce)
 add_test(NAME reproduce.matched_files
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/experiments/generate_matched.py --check)
 set_tests_properties(reproduce.matched_files PROPERTIES LABELS reproduce)
+
+# The whole study's measured time (docs/reproduction/study_time.md) is what the committed
+# timing records give (scripts/study_time.py; rerun it after committing a results folder).
+add_test(NAME reproduce.study_time COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/study_time.py --check)
+set_tests_properties(reproduce.study_time PROPERTIES LABELS reproduce)

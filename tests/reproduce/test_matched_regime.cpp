@@ -184,7 +184,7 @@ TEST(SuccessTolerances, TheChosenCandidatesApplyToTheTableAndTheReportSaysSo) {
   ReproduceOptions o;
   o.targets = {"table1"};
   o.out = (dir / "out").string();
-  o.experiment_file = (dir / "e.json").string();
+  o.experiment_files = {(dir / "e.json").string()};
   o.draw = false;
   ASSERT_EQ(run_reproduce(o), 0);
   const fs::path folder = dir / "out" / "small";

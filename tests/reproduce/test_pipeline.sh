@@ -6,7 +6,7 @@
 # byte-identical to it; a folder grown by a controller; every report number
 # recomputed by check_report.py; the six figures drawn; a tiny matched-regime experiment
 # (tiny_matched.json): its rule re-derived, --calibration-only and --calibration-from shards,
-# resume, and no eligible candidate.
+# resume, and no eligible candidate; a study of the three files in one run, killed and resumed.
 # Usage: test_pipeline.sh MPPI_JUMP_BINARY SOURCE_DIR WORK_DIR
 set -euo pipefail
 bin=$1 src=$2 work=$3
@@ -245,5 +245,36 @@ sed 's/3\.2/0.01/g; s/"name": "tiny-matched"/"name": "tiny-matched-none"/' "$tm"
 /usr/bin/python3 "$src/check_report.py" "$work/matched-none"
 head -n 1 "$work/matched-none/tiny-matched-none/report.md" | grep -q '^\*\*No candidate was eligible' \
   || fail "no eligible candidate, and the report's first line does not say so"
+
+# 8. A study: the three experiments above in one invocation (the multiverse's way), killed -9
+#    in its second experiment and resumed. Each folder holds the bytes of its own run; the first
+#    line counts the whole study's episodes (every calibration and table record of the three).
+"$bin" reproduce table1 --experiment "$t1" "$t2" --experiment "$tm" --out "$work/study" --no-figures \
+  2>"$work/study.log" &
+pid=$!
+for _ in $(seq 1 4000); do
+  [ "$(cat "$work/study/table2/trials.jsonl" 2>/dev/null | wc -l)" -ge 5 ] && break
+  sleep 0.005
+done
+kill -9 $pid 2>/dev/null || true
+wait $pid 2>/dev/null || true
+[ ! -f "$work/study/tiny-matched/report.md" ] || fail "the study finished before the kill: resume untested"
+want=$(cat "$work"/one/table{1,2}/{calibration,trials}.jsonl "$work"/matched/tiny-matched/{calibration,trials}.jsonl | wc -l)
+head -n 1 "$work/study.log" | grep -q "^\[study\] 3 experiments into $work/study: $want episodes to run$" \
+  || fail "study's first line: '$(head -n 1 "$work/study.log")', want $want episodes"
+grep -q "; study: [0-9]*/$want episodes, [0-9:-]* left)$" "$work/study.log" || fail "no study progress in the log"
+# The resumed study counts only what the folders do not hold (complete records; a cut line is not).
+held=$(cat "$work"/study/*/{calibration,trials}.jsonl 2>/dev/null | wc -l)
+"$bin" reproduce table1 --experiment "$t1" "$t2" "$tm" --out "$work/study" --no-figures 2>"$work/study2.log"
+head -n 1 "$work/study2.log" | grep -q "^\[study\] 3 experiments into $work/study: $(( want - held )) episodes to run$" \
+  || fail "resumed study's first line: '$(head -n 1 "$work/study2.log")', want $(( want - held )) episodes"
+same "$work/one" "$work/study"
+same_matched "$work/matched" "$work/study" tiny-matched
+# Two files naming one experiment would share a folder: refused before anything is written.
+set +e
+msg=$("$bin" reproduce table1 --experiment "$t1" "$t1" --out "$work/twice" --no-figures 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] && echo "$msg" | grep -q "two files name the experiment 'table1'" && [ ! -e "$work/twice" ] \
+  || fail "one experiment given twice: exit $rc '$msg'"
 
 echo "reproduce pipeline: all checks passed"

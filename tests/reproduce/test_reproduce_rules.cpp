@@ -360,7 +360,7 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   ReproduceOptions o;
   o.targets = {"table2"};
   o.out = (dir / "out").string();
-  o.experiment_file = (dir / "experiment.json").string();
+  o.experiment_files = {(dir / "experiment.json").string()};
   o.draw = false;
   ASSERT_EQ(run_reproduce(o), 0);
   const fs::path folder = dir / "out" / "pairing";
@@ -505,7 +505,7 @@ TEST(Records, AResumeRefusesARecordOfAnotherRow) {
   ReproduceOptions o;
   o.targets = {"table2"};
   o.out = (dir / "out").string();
-  o.experiment_file = (dir / "experiment.json").string();
+  o.experiment_files = {(dir / "experiment.json").string()};
   o.draw = false;
   ASSERT_EQ(run_reproduce(o), 0);
   const fs::path trials = dir / "out" / experiment["name"].get<std::string>() / "trials.jsonl";

@@ -560,6 +560,12 @@ std::vector<Case> cases() {
        {"invalid experiment", "cannot read"}, {unreadable("e.json", kExperiment)}},
       {"ReproduceExperimentVanished", "reproduce", C::input_file, "reproduce table1 --experiment e.json --out o",
        {"invalid experiment", "cannot read"}, {dangling("e.json")}},
+      // A study (several files): a repeated name, or a bad second file, refused before any folder.
+      {"ReproduceStudyNameTwice", "reproduce", C::field, "reproduce table1 --experiment e.json e.json --out o",
+       {"invalid experiment", "two files name the experiment", "give each once"}, {file("e.json", kExperiment)}},
+      {"ReproduceStudySecondFileBad", "reproduce", C::field, "reproduce table1 --experiment e.json f.json --out o",
+       {"invalid experiment.seed", "is missing"},
+       {file("e.json", kExperiment), file("f.json", experiment_with("\"seed\": 11,", ""))}},
       {"ReproduceOutInProc", "reproduce", C::output_path, "reproduce table1 --experiment e.json --out /proc/x/y",
        {"invalid out", "cannot create the folder"}, {file("e.json", kExperiment)}},
       {"ReproduceOutUnderARegularFile", "reproduce", C::output_path, "reproduce table1 --experiment e.json --out afile/o",

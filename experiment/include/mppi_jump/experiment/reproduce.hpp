@@ -1,6 +1,8 @@
 #pragma once
 // `mppi-jump reproduce`: the experiments of Section VI (Tables I-II, Figures 1-6), each a pure
 // function of (experiment file, row, controller, trial), resumable, shardable, and reported.
+// Several experiment files run one after the other (a study, e.g. the multiverse), each into
+// --out/<its name>, with the whole study's work and time left in the progress lines.
 // The experiment files are experiments/table1.json and experiments/table2.json (compiled in).
 // The parts, one a header: success_rules, experiment_file, trial, records, results_folder,
 // shard, calibration, schedule, analysis, report, figures, merge.
@@ -18,7 +20,7 @@ struct ReproduceOptions {
   int trials = 0;                    // 0: the experiment's own
   std::string shard;                 // "i/n"
   std::vector<std::string> merge_from;
-  std::string experiment_file;       // run this experiment instead of a shipped one
+  std::vector<std::string> experiment_files;  // run these experiments (a study) instead of a shipped one
   bool draw = true;                  // run scripts/figures.py after the report
   bool calibration_only = false;     // run the calibration and stop (seed shards with it)
   std::string calibration_from;      // a folder whose complete calibration this run reuses
