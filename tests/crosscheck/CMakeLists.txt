@@ -20,7 +20,7 @@ endforeach()
 # scalar functions, Eigen and Random123; no allocation in an optimized iteration.
 include(GoogleTest)
 add_executable(crosscheck_reference_vs_optimized test_reference_vs_optimized.cpp test_kernel_primitives.cpp)
-target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::engine mppi_jump::optimized rapidcheck rapidcheck_gtest
+target_link_libraries(crosscheck_reference_vs_optimized PRIVATE mppi_jump::engine mppi_jump::optimized mppi_jump::test_support rapidcheck rapidcheck_gtest
                       GTest::gtest_main)
 gtest_discover_tests(crosscheck_reference_vs_optimized PROPERTIES LABELS crosscheck
                      ENVIRONMENT "RC_PARAMS=seed=20261214 max_success=100 verbose_progress=0")

@@ -12,6 +12,7 @@
 #include <limits>
 #include <random>
 
+#include "mppi_jump_test/bits.hpp"
 #include "mppi_jump/optimized/detail/kernel_api.hpp"
 #include "mppi_jump/elementary.hpp"
 #include "mppi_jump/linear.hpp"
@@ -43,7 +44,7 @@ class KernelPrimitives : public ::testing::TestWithParam<std::string> {
   const IsaKernels* k = nullptr;
 };
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+using mppi_jump::test::same_bits;
 
 }  // namespace
 
@@ -129,7 +130,7 @@ INSTANTIATE_TEST_SUITE_P(InstructionSets, KernelPrimitives, ::testing::Values("s
 // `0.5 * x.dot(Q * x)`): the same bits for every size the reference takes (the kernels' up to
 // 13, and beyond, where Eigen's gemv sums in column blocks), including ±0, ±∞ and NaN.
 namespace {
-bool same_bits_or_both_nan(double a, double b) { return (std::isnan(a) && std::isnan(b)) || same_bits(a, b); }
+bool same_bits_or_both_nan(double a, double b) { return same_bits(a, b, true); }
 }  // namespace
 
 TEST(LinearPhysicsOnDouble, MatrixVectorAndDotProductsInEigensOrder) {

@@ -16,6 +16,7 @@
 #include <limits>
 
 #include "mppi_jump/cartpole.hpp"
+#include "mppi_jump_test/bits.hpp"
 #include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/linear.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
@@ -52,22 +53,8 @@ class SameBitsAsTheReference : public ::testing::TestWithParam<const Implementat
 
 // Bitwise equality (so +0 and −0 differ), with any NaN equal to any NaN (both sides mark a
 // diverged rollout with NaN; the payload is not part of the contract).
-bool same_bits(double a, double b) {
-  if (std::isnan(a) && std::isnan(b)) return true;
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-
-::testing::AssertionResult same_bits(const Matrix& a, const Matrix& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols())
-    return ::testing::AssertionFailure() << "sizes " << a.rows() << "x" << a.cols() << " and " << b.rows() << "x"
-                                         << b.cols();
-  for (Eigen::Index j = 0; j < a.cols(); ++j)
-    for (Eigen::Index i = 0; i < a.rows(); ++i)
-      if (!same_bits(a(i, j), b(i, j)))
-        return ::testing::AssertionFailure() << "(" << i << ", " << j << "): " << std::hexfloat << a(i, j) << " vs "
-                                             << b(i, j);
-  return ::testing::AssertionSuccess();
-}
+bool same_bits(double a, double b) { return test::same_bits(a, b, true); }
+::testing::AssertionResult same_bits(const Matrix& a, const Matrix& b) { return test::same_bits(a, b, true); }
 
 ::testing::AssertionResult same_rollouts(const std::vector<SampleRollout>& a, const std::vector<SampleRollout>& b) {
   if (a.size() != b.size()) return ::testing::AssertionFailure() << a.size() << " vs " << b.size() << " samples";

@@ -24,6 +24,15 @@ same() {
     done
   done
 }
+# Kills process $1 with -9 once file $2 holds $3 lines (or after about 20 s).
+kill_when() {
+  for _ in $(seq 1 4000); do
+    [ "$(cat "$2" 2>/dev/null | wc -l)" -ge "$3" ] && break
+    sleep 0.005
+  done
+  kill -9 "$1" 2>/dev/null || true
+  wait "$1" 2>/dev/null || true
+}
 
 # 1. The oracle, and the figures from it.
 "$bin" reproduce table1 --experiment "$t1" --out "$work/one" 2>/dev/null
@@ -40,13 +49,7 @@ for f in bands.csv total_variance.csv; do [ -s "$work/one/table2/$f" ] || fail "
 #    kill lands mid-run; the oracle for it is an uninterrupted 24-trial run).
 "$bin" reproduce table1 --experiment "$t1" --out "$work/one24" --trials 24 --no-figures 2>/dev/null
 "$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --trials 24 --no-figures 2>/dev/null &
-pid=$!
-for _ in $(seq 1 2000); do
-  [ "$(cat "$work/killed/table1/trials.jsonl" 2>/dev/null | wc -l)" -ge 40 ] && break
-  sleep 0.005
-done
-kill -9 $pid 2>/dev/null || true
-wait $pid 2>/dev/null || true
+kill_when $! "$work/killed/table1/trials.jsonl" 40
 [ ! -f "$work/killed/table1/report.md" ] || fail "the run finished before the kill: resume untested"
 "$bin" reproduce table1 --experiment "$t1" --out "$work/killed" --trials 24 --no-figures 2>/dev/null
 same "$work/one24" "$work/killed"
@@ -251,13 +254,7 @@ head -n 1 "$work/matched-none/tiny-matched-none/report.md" | grep -q '^\*\*No ca
 #    line counts the whole study's episodes (every calibration and table record of the three).
 "$bin" reproduce table1 --experiment "$t1" "$t2" --experiment "$tm" --out "$work/study" --no-figures \
   2>"$work/study.log" &
-pid=$!
-for _ in $(seq 1 4000); do
-  [ "$(cat "$work/study/table2/trials.jsonl" 2>/dev/null | wc -l)" -ge 5 ] && break
-  sleep 0.005
-done
-kill -9 $pid 2>/dev/null || true
-wait $pid 2>/dev/null || true
+kill_when $! "$work/study/table2/trials.jsonl" 5
 [ ! -f "$work/study/tiny-matched/report.md" ] || fail "the study finished before the kill: resume untested"
 want=$(cat "$work"/one/table{1,2}/{calibration,trials}.jsonl "$work"/matched/tiny-matched/{calibration,trials}.jsonl | wc -l)
 head -n 1 "$work/study.log" | grep -q "^\[study\] 3 experiments into $work/study: $want episodes to run$" \

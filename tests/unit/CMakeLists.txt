@@ -40,7 +40,7 @@ gtest_discover_tests(compare_statistics_tests PROPERTIES LABELS unit
 # The settings layer (engine/src/settings.cpp): a config with every key away from its default, through
 # config_from_json and make_mpc_settings, against values written in the test (issue 9).
 add_executable(settings_layer_tests test_settings_layer.cpp)
-target_link_libraries(settings_layer_tests PRIVATE mppi_jump::engine GTest::gtest_main)
+target_link_libraries(settings_layer_tests PRIVATE mppi_jump::engine mppi_jump::test_support GTest::gtest_main)
 gtest_discover_tests(settings_layer_tests PROPERTIES LABELS unit)
 target_include_directories(unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/include)  # plain_algorithm1.hpp
 
@@ -67,5 +67,5 @@ gtest_discover_tests(lockstep_tests PROPERTIES LABELS unit)
 # Issue 19's readings of the weights (errata E16, E17): γ on the cross term, the sampler's own
 # jump law with Eq. (12)'s γ^J, γ^M; Boost.Math's normal density as an oracle.
 add_executable(weight_readings_tests test_weight_readings.cpp)
-target_link_libraries(weight_readings_tests PRIVATE mppi_jump::engine Boost::headers GTest::gtest_main)
+target_link_libraries(weight_readings_tests PRIVATE mppi_jump::engine mppi_jump::test_support Boost::headers GTest::gtest_main)
 gtest_discover_tests(weight_readings_tests PROPERTIES LABELS unit)

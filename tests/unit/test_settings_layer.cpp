@@ -5,6 +5,7 @@
 // system, the sampler or the trials are built must fail a C++ test, not only the Python
 // re-derivations (crosscheck.run_trajectory, crosscheck.noise_streams).
 #include <gtest/gtest.h>
+#include "mppi_jump_test/bits.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -173,25 +174,8 @@ TEST(SettingsLayer, TrialsHaveDistinctSamplerSeedsAcrossTrialsAndBaseSeeds) {
   EXPECT_EQ(seeds.size(), static_cast<std::size_t>(count));
 }
 
-namespace {
-
-// The message of an InvalidSetting `f` throws ("" if none).
-template <class F>
-std::string refusal_of(F f) {
-  try {
-    f();
-  } catch (const InvalidSetting& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool same_bits(const Matrix& a, const Matrix& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-
-}  // namespace
+using mppi_jump::test::refusal_of;
+using mppi_jump::test::same_bits;
 
 // sigma_j_reading standard_deviation: the numbers of sigma_j are σ, and Σ_J = diag(σ²), for the
 // world and the sampler alike; covariance (the default) is Σ_J as given.

@@ -17,8 +17,11 @@
 #include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/rollout.hpp"
 #include "mppi_jump/validation.hpp"
+#include "mppi_jump_test/bits.hpp"
 
 using namespace mppi_jump;
+using mppi_jump::test::field_of;
+using mppi_jump::test::same_bits;
 
 namespace {
 
@@ -37,15 +40,6 @@ double step_cost(double gamma) {
                                                  scalar_metric(2.0, 2.0), Matrix::Constant(1, 1, 2.0), p);
 }
 
-std::string field_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidSetting& e) {
-    return e.field();
-  }
-  return "(no error)";
-}
-
 SamplerSettings cartpole_sampler() {
   SamplerSettings s;
   s.samples = 40;
@@ -57,13 +51,6 @@ SamplerSettings cartpole_sampler() {
   s.jump_rate = 4.0;
   s.seed = 77;
   return s;
-}
-
-bool same_bits(const Matrix& a, const Matrix& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    if (std::memcmp(&a.data()[i], &b.data()[i], sizeof(double)) != 0) return false;
-  return true;
 }
 
 }  // namespace
