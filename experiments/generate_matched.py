@@ -22,6 +22,8 @@ import pathlib
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "experiments"))
+from written_files import write_or_check  # noqa: E402
 EXPERIMENTS = ROOT / "experiments"
 
 CONTROLLERS = [
@@ -122,17 +124,8 @@ def files():
 
 
 def main():
-    check = "--check" in sys.argv[1:]
-    bad = 0
-    for path, e in files().items():
-        text = json.dumps(e, indent=1, ensure_ascii=False) + "\n"
-        if check:
-            if not path.exists() or path.read_text() != text:
-                print(f"{path.relative_to(ROOT)} is not what generate_matched.py writes", file=sys.stderr)
-                bad += 1
-        else:
-            path.write_text(text)
-    return 1 if bad else 0
+    texts = {path: json.dumps(e, indent=1, ensure_ascii=False) + "\n" for path, e in files().items()}
+    return write_or_check(texts, ROOT, "generate_matched.py")
 
 
 if __name__ == "__main__":

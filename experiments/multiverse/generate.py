@@ -14,6 +14,8 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 HERE = ROOT / "experiments" / "multiverse"
+sys.path.insert(0, str(ROOT / "experiments"))
+from written_files import write_or_check  # noqa: E402
 
 # Reading index (the seed offset of preregistration.md §2, fixed in its amendment 1):
 # R0 is the shipped table and is not rerun.
@@ -92,16 +94,7 @@ def files():
 
 
 def main():
-    check = "--check" in sys.argv[1:]
-    bad = 0
-    for path, text in files().items():
-        if check:
-            if not path.exists() or path.read_text() != text:
-                print(f"{path.relative_to(ROOT)} is not what generate.py writes", file=sys.stderr)
-                bad += 1
-        else:
-            path.write_text(text)
-    return 1 if bad else 0
+    return write_or_check(files(), ROOT, "generate.py")
 
 
 if __name__ == "__main__":
