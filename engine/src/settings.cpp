@@ -140,6 +140,12 @@ const std::vector<SettingField>& setting_fields() {
        "the new controller samples marks of covariance this·Σ_J (> 0; default 1, the world's; otherwise S̃ carries "
        "Eq. 12's γ^M)",
        {}, [](const Config& c) { return c.sampler_sigma_j_factor == 1.0; }},
+      {"ess_band_low", G::controller, &Config::ess_band_low,
+       "with ess_band_high: each iteration's weights use the temperature that keeps ESS/M in [low, high] (0 < low "
+       "< high <= 1; not the paper's fixed λ, errata E21); both 0 (default): λ fixed",
+       {}, [](const Config& c) { return c.ess_band_low == 0.0; }},
+      {"ess_band_high", G::controller, &Config::ess_band_high, "the upper end of ess_band_low's band (see there)",
+       {}, [](const Config& c) { return c.ess_band_high == 0.0; }},
       {"samples", G::controller, &Config::samples, "M, sampled trajectories per iteration (>= 1)", {}},
       {"horizon", G::controller, &Config::horizon, "N, time steps in the horizon (>= 1)", {}},
       {"lambda", G::controller, &Config::lambda, "λ, temperature (> 0)", {}},
@@ -342,6 +348,7 @@ MpcSettings make_mpc_settings(const Config& c, const System& system, std::uint64
   s.sampler.sigma_j = jump_covariance(c, system.jump_dim());
   s.sampler.jump_rate = c.nu;
   s.sampler.cross_term_coefficient = c.cross_term;
+  s.sampler.ess_band = {c.ess_band_low, c.ess_band_high};
   // The sampler's own jump law (issue 19's R5): the weights then target the world's (Eq. 12).
   require_nonnegative("sampler_nu_factor", c.sampler_nu_factor);
   require_positive("sampler_sigma_j_factor", c.sampler_sigma_j_factor);

@@ -41,6 +41,9 @@ READINGS = [
      {"cross_term": 0.5}, False),
     ("R7", 10, "weights from S + ½uᵀRu: the cross term dropped (γ = 0; errata E19), c = 1",
      {"cross_term": 0.0}, False),
+    ("R8", 11, "the weights' temperature adapted per iteration so that the ESS stays in 5-20 % of M "
+     "(from λ = 2 each iteration; S̃ keeps λ = 2; not the paper's fixed λ, errata E21)",
+     {"ess_band_low": 0.05, "ess_band_high": 0.2}, False),
 ]
 
 CONTROLLERS = [

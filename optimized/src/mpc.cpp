@@ -288,7 +288,11 @@ void run_rollouts(Optimizer::State& st, const Vector& x, const ControlSequence& 
     try {
       // Eq. (37): the weights of the law's cost.
       const Vector& costs = *law == UpdateLaw::importance_sampling ? st.importance_cost : st.state_cost;
-      reference::importance_weights(costs, st.sampler.settings.lambda, st.result.weights);
+      // The reference's own function (serial, O(M)): the same weights, and R8's same λ'.
+      if (st.sampler.settings.ess_band.active())
+        reference::adapted_temperature(costs, st.sampler.settings.lambda, st.sampler.settings.ess_band, st.result.weights);
+      else
+        reference::importance_weights(costs, st.sampler.settings.lambda, st.result.weights);
     } catch (...) {
       failure = std::current_exception();
     }

@@ -44,7 +44,11 @@ IterationResult update_from_rollouts(const System& system, const Sampler& sample
     costs[static_cast<Eigen::Index>(m)] = law_cost(r, law);
     perturbations.push_back(r.perturbation);
   }
-  result.weights = importance_weights(costs, sampler.settings.lambda);
+  // Eq. (37) at λ, or at R8's adapted temperature (errata E21).
+  if (sampler.settings.ess_band.active())
+    adapted_temperature(costs, sampler.settings.lambda, sampler.settings.ess_band, result.weights);
+  else
+    result.weights = importance_weights(costs, sampler.settings.lambda);
   const ControlSequence updated =
       law == UpdateLaw::importance_sampling
           ? importance_sampling_update(controls, perturbations, result.weights.weights)

@@ -21,6 +21,22 @@ Sampler make_sampler(const System& system, const SamplerSettings& s) {
     std::snprintf(text, sizeof text, "must be in [0, 1] (got %.17g)", s.cross_term_coefficient);
     throw InvalidSetting("cross_term", text);
   }
+  // R8's band (errata E21): off (high = 0), or 0 < low < high <= 1.
+  require_finite("ess_band_low", s.ess_band.low);
+  require_finite("ess_band_high", s.ess_band.high);
+  if (!(s.ess_band.low == 0.0 && s.ess_band.high == 0.0)) {
+    char text[160];
+    if (!(s.ess_band.low > 0.0 && s.ess_band.low < 1.0)) {
+      std::snprintf(text, sizeof text, "must be in (0, 1) and below ess_band_high, or 0 with it (off) (got %.17g)",
+                    s.ess_band.low);
+      throw InvalidSetting("ess_band_low", text);
+    }
+    if (!(s.ess_band.high > s.ess_band.low && s.ess_band.high <= 1.0)) {
+      std::snprintf(text, sizeof text, "must be in (ess_band_low, 1] = (%.17g, 1], or 0 with it (off) (got %.17g)",
+                    s.ess_band.low, s.ess_band.high);
+      throw InvalidSetting("ess_band_high", text);
+    }
+  }
   require_covariance("sigma_d", s.sigma_d, system.diffusion_dim());
   require_covariance("sigma_j", s.sigma_j, system.jump_dim(), /*allow_semidefinite=*/true);
   Sampler sampler;

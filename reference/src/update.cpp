@@ -48,6 +48,46 @@ void importance_weights(const Vector& costs, double lambda, Weights& result) {
   }
   result.weights /= result.weights.sum();  // the sum is >= 1: the best sample has weight 1
   d.effective_sample_size = 1.0 / result.weights.squaredNorm();
+  d.temperature = lambda;
+}
+
+// R8: the temperature that holds the ESS in the band (errata E21)
+double adapted_temperature(const Vector& costs, double lambda, const EssBand& band, Weights& out) {
+  const double M = static_cast<double>(costs.size());
+  const double low = band.low * M, high = band.high * M;
+  const auto ess_at = [&](double l) {
+    importance_weights(costs, l, out);
+    return out.diagnostics.effective_sample_size;
+  };
+  const double ess = ess_at(lambda);
+  if (ess >= low && ess <= high) return lambda;
+  // Bracket the band: `cold` has its ESS below it, `hot` above it.
+  double cold = lambda, hot = lambda;
+  const bool up = ess < low;
+  for (int i = 0; i < 64; ++i) {
+    const double l = up ? hot * 2.0 : cold * 0.5;
+    const double e = ess_at(l);
+    if (e >= low && e <= high) return l;
+    if (up) {
+      if (e > high) { hot = l; break; }
+      cold = hot = l;
+    } else {
+      if (e < low) { cold = l; break; }
+      cold = hot = l;
+    }
+  }
+  if (cold == hot) {  // not reached: the nearest end tried
+    ess_at(cold);
+    return cold;
+  }
+  for (int i = 0; i < 64; ++i) {
+    const double l = std::sqrt(cold * hot);  // bisection of log λ'
+    const double e = ess_at(l);
+    if (e >= low && e <= high) return l;
+    (e < low ? cold : hot) = l;
+  }
+  ess_at(hot);
+  return hot;
 }
 
 // Eq. (5), with the log-sum-exp shift of Eq. (37)

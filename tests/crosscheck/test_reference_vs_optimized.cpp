@@ -419,6 +419,12 @@ TEST_P(SameBitsAsTheReference, RolloutsAndUpdatesForEverySetting) {
       c.settings.importance_noise = ImportanceNoise::brownian;
       expect_same_everything(implementation(), c);
     }
+    {
+      Case c = base;
+      c.name += ", R8's adapted temperature: ESS held in 5-20 % of M (errata E21)";
+      c.settings.ess_band = {0.05, 0.2};
+      expect_same_everything(implementation(), c);
+    }
   }
 }
 
@@ -600,6 +606,7 @@ RC_GTEST_PROP(SameBitsAsTheReferenceProperty, GeneratedSettingsOfEveryShippedSys
     const double world_scale = mark_scale == 0.0 ? 0.0 : *rc::gen::element(0.5, 3.0);  // a singular Σ_J only if both are
     s.world_jump_law = JumpLaw{*rc::gen::element(0.5, 2.0, 5.0), full_covariance(system.jump_dim(), world_scale)};
   }
+  if (*rc::gen::arbitrary<bool>()) s.ess_band = {*rc::gen::element(0.01, 0.05), *rc::gen::element(0.2, 0.9)};  // R8
   s.seed = *rc::gen::arbitrary<std::uint64_t>();
   const std::uint64_t k = *rc::gen::arbitrary<std::uint64_t>();
   const UpdateLaw law = *rc::gen::element(UpdateLaw::importance_sampling, UpdateLaw::stochastic_gradient);

@@ -212,7 +212,7 @@ TEST(ExperimentFiles, EveryMultiverseFileParses) {
       if (t1.settings.contains(key))
         EXPECT_EQ(v, t1.settings[key]) << stem << " " << key;
       else
-        ++extra;
+        extra += key != "ess_band_high";  // R8's band is one knob of two numbers
     }
     for (const auto& [key, v] : t1.settings.items()) EXPECT_TRUE(e.settings.contains(key)) << stem << " " << key;
     EXPECT_EQ(extra, 1) << stem << ": a reading changes one knob of Table I";

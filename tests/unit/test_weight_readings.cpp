@@ -264,3 +264,131 @@ TEST(SamplerJumpLaw, BadFactorsAreRejectedNamingTheField) {
   EXPECT_EQ(field(1.0, std::numeric_limits<double>::infinity()), "sampler_sigma_j_factor");
   EXPECT_EQ(field(1.0, 1.0), "(no error)");
 }
+
+// --- R8: the temperature adapted to hold the ESS in a band (errata E21) -------------------------
+
+namespace {
+
+// Costs of M samples spread over `spread` (a deterministic, uneven pattern).
+Vector spread_costs(int M, double spread) {
+  Vector c(M);
+  for (int m = 0; m < M; ++m) c[m] = spread * std::pow(std::sin(0.7 * m + 0.3) + 1.0, 2.0) + 0.01 * (m % 7);
+  return c;
+}
+
+}  // namespace
+
+TEST(AdaptedTemperature, KeepsLambdaAndItsWeightsWhenTheEssIsInTheBand) {
+  const Vector costs = spread_costs(1000, 1.0);
+  const Weights fixed = reference::importance_weights(costs, 2.0);
+  const double share = fixed.diagnostics.effective_sample_size / 1000.0;
+  ASSERT_GT(share, 0.05);
+  ASSERT_LT(share, 0.9);
+  Weights adapted;
+  EXPECT_EQ(reference::adapted_temperature(costs, 2.0, {0.5 * share, std::min(1.0, 2.0 * share)}, adapted), 2.0);
+  EXPECT_TRUE(same_bits(adapted.weights, fixed.weights));
+  EXPECT_EQ(adapted.diagnostics.temperature, 2.0);
+}
+
+TEST(AdaptedTemperature, BringsTheEssIntoTheBandFromBelowAndFromAbove) {
+  // Spreads from 1e-6 (λ = 2 gives ESS ≈ M: above the band) to 1e12 (ESS ≈ 1: below it).
+  const EssBand band{0.05, 0.2};
+  int from_below = 0, from_above = 0;
+  for (double spread : {1e-6, 1e-3, 0.1, 1.0, 30.0, 1e3, 1e6, 1e9, 1e12}) {
+    const Vector costs = spread_costs(1000, spread);
+    const double before = reference::importance_weights(costs, 2.0).diagnostics.effective_sample_size;
+    Weights w;
+    const double t = reference::adapted_temperature(costs, 2.0, band, w);
+    const double ess = w.diagnostics.effective_sample_size;
+    EXPECT_GE(ess, 50.0) << spread;
+    EXPECT_LE(ess, 200.0) << spread;
+    EXPECT_EQ(w.diagnostics.temperature, t) << spread;
+    // The weights returned are Eq. (37)'s at the returned temperature, bit for bit.
+    EXPECT_TRUE(same_bits(w.weights, reference::importance_weights(costs, t).weights)) << spread;
+    if (before < 50.0) from_below += t > 2.0;
+    if (before > 200.0) from_above += t < 2.0;
+  }
+  EXPECT_GE(from_below, 2);  // both directions exercised
+  EXPECT_GE(from_above, 2);
+}
+
+TEST(AdaptedTemperature, TheEssGrowsWithTheTemperature) {
+  // The premise of the bisection (the Rényi-2 entropy of a Gibbs law grows with its temperature).
+  const Vector costs = spread_costs(500, 3.0);
+  double last = 0;
+  for (double l = 1e-4; l < 1e4; l *= 1.3) {
+    const double ess = reference::importance_weights(costs, l).diagnostics.effective_sample_size;
+    EXPECT_GE(ess, last * (1 - 1e-12)) << l;
+    last = ess;
+  }
+  EXPECT_GT(last, 490.0);
+}
+
+TEST(AdaptedTemperature, AnUnreachableBandEndsAtTheLastTemperatureTried) {
+  // Equal costs: the weights are uniform at every λ (ESS = M > 0.2 M): 64 halvings, uniform weights.
+  const Vector equal = Vector::Constant(100, 3.0);
+  Weights w;
+  EXPECT_EQ(reference::adapted_temperature(equal, 2.0, {0.05, 0.2}, w), std::ldexp(2.0, -64));
+  EXPECT_DOUBLE_EQ(w.diagnostics.effective_sample_size, 100.0);
+  // 90 NaN costs of 100: at most 10 samples carry weight, below 0.5 M at every λ.
+  Vector some = spread_costs(100, 1.0);
+  for (int m = 0; m < 90; ++m) some[m] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(reference::adapted_temperature(some, 2.0, {0.5, 0.9}, w), std::ldexp(2.0, 64));
+  EXPECT_EQ(w.diagnostics.nonfinite_costs, 90);
+  EXPECT_LE(w.diagnostics.effective_sample_size, 10.0);
+}
+
+TEST(AdaptedTemperature, EveryIterationOfAnEpisodeHasItsEssInTheBand) {
+  // Through the settings layer, for both laws and every implementation: the recorded ESS of
+  // each iteration is in [5 %, 20 %] of M; without the band it is not (the band does something).
+  const CartPole system;
+  engine::Config c = engine::default_config("cartpole");
+  c.samples = 200;
+  c.steps = 15;
+  c.horizon = 30;
+  c.nu = 5.0;
+  for (const std::string law : {"is", "sg"}) {
+    c.law = law;
+    c.ess_band_low = 0.0, c.ess_band_high = 0.0;
+    const MpcSettings fixed = engine::make_mpc_settings(c, system, 3);
+    c.ess_band_low = 0.05, c.ess_band_high = 0.2;
+    const MpcSettings banded = engine::make_mpc_settings(c, system, 3);
+    EXPECT_TRUE(banded.sampler.ess_band.active());
+    const EpisodeResult reference_run = engine::implementations().front().run_episode(system, banded, {}, nullptr, {});
+    for (const engine::Implementation& impl : engine::implementations()) {
+      const EpisodeResult r = impl.run_episode(system, banded, {}, nullptr, {});
+      ASSERT_EQ(r.effective_sample_sizes.size(), 15u) << law << " " << impl.name;
+      for (double ess : r.effective_sample_sizes) {
+        EXPECT_GE(ess, 10.0) << law << " " << impl.name;
+        EXPECT_LE(ess, 40.0) << law << " " << impl.name;
+      }
+      EXPECT_TRUE(same_bits(r.controls, reference_run.controls)) << law << " " << impl.name;
+      EXPECT_EQ(r.effective_sample_sizes, reference_run.effective_sample_sizes) << law << " " << impl.name;
+    }
+    const EpisodeResult f = engine::implementations().front().run_episode(system, fixed, {}, nullptr, {});
+    int outside = 0;
+    for (double ess : f.effective_sample_sizes) outside += ess < 10.0 || ess > 40.0;
+    EXPECT_GT(outside, 0) << law << ": at λ fixed the ESS never left the band, so the test shows nothing";
+  }
+}
+
+TEST(AdaptedTemperature, BadBandsAreRejectedNamingTheField) {
+  const CartPole system;
+  auto field = [&](double low, double high) {
+    SamplerSettings s = cartpole_sampler();
+    s.ess_band = {low, high};
+    return field_of([&] { (void)reference::make_sampler(system, s); });
+  };
+  EXPECT_EQ(field(0.0, 0.0), "(no error)");  // off
+  EXPECT_EQ(field(0.05, 0.2), "(no error)");
+  EXPECT_EQ(field(0.05, 1.0), "(no error)");
+  EXPECT_EQ(field(0.0, 0.2), "ess_band_low");
+  EXPECT_EQ(field(-0.1, 0.2), "ess_band_low");
+  EXPECT_EQ(field(1.0, 1.0), "ess_band_low");
+  EXPECT_EQ(field(std::numeric_limits<double>::quiet_NaN(), 0.2), "ess_band_low");
+  EXPECT_EQ(field(0.05, 0.0), "ess_band_high");
+  EXPECT_EQ(field(0.2, 0.05), "ess_band_high");
+  EXPECT_EQ(field(0.2, 0.2), "ess_band_high");
+  EXPECT_EQ(field(0.05, 1.5), "ess_band_high");
+  EXPECT_EQ(field(0.05, std::numeric_limits<double>::infinity()), "ess_band_high");
+}

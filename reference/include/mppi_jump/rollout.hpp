@@ -9,6 +9,7 @@
 #include "mppi_jump/cost.hpp"
 #include "mppi_jump/noise.hpp"
 #include "mppi_jump/system.hpp"
+#include "mppi_jump/update.hpp"
 
 namespace mppi_jump {
 
@@ -39,6 +40,9 @@ struct SamplerSettings {
   /// sigma_j above): S̃ then carries Eq. (12)'s γ^J, γ^M (docs/errata.md E20). Empty: the
   /// sampler's law is the world's, as in the paper's Section VI.
   std::optional<JumpLaw> world_jump_law;
+  /// R8 (docs/errata.md E21): the weights' temperature adapted per iteration so that the ESS
+  /// stays in this band; inactive (the default), every iteration uses λ.
+  EssBand ess_band;
   std::uint64_t seed = 0;
 };
 

@@ -22,6 +22,16 @@ struct WeightDiagnostics {
   int infinite_costs = 0;            ///< +∞ costs: exp(−∞) = 0 exactly
   double min_cost = 0;               ///< the shift applied before exponentiation
   double effective_sample_size = 0;  ///< 1 / Σ w²
+  double temperature = 0;            ///< the λ the weights were computed with
+};
+
+/// A band for the effective sample size, as fractions of M: issue 19's reading R8, not the
+/// paper's (docs/errata.md E21). When active, each iteration's weights use the temperature that
+/// puts 1/Σw² within [low·M, high·M] (adapted_temperature); S̃ keeps the configured λ (R = λ𝒢).
+struct EssBand {
+  double low = 0;   ///< in (0, high)
+  double high = 0;  ///< in (low, 1]; 0: off (the paper's fixed λ)
+  bool active() const { return high > 0; }
 };
 
 struct Weights {
@@ -47,6 +57,14 @@ Weights importance_weights(const Vector& costs, double lambda);
 
 /// The same, into `out` (reusing its storage: no allocation once out.weights has M entries).
 void importance_weights(const Vector& costs, double lambda, Weights& out);
+
+/// R8 (docs/errata.md E21): Eq. (37)'s weights of `costs` at the temperature λ' whose ESS lies in
+/// `band` (active), written to `out`; returns λ'. λ' = λ when λ's ESS is in the band already;
+/// otherwise λ is doubled (ESS below the band) or halved (above) until the band is bracketed,
+/// then log λ' is bisected (the ESS of exp(−S/λ') grows with λ'). Where the band cannot be reached
+/// (ties at the minimum above high·M, fewer finite costs than low·M) after 64 doublings or halvings,
+/// the last λ' tried. A pure function of (costs, λ, band): every implementation gets the same λ'.
+double adapted_temperature(const Vector& costs, double lambda, const EssBand& band, Weights& out);
 
 /// Eq. (5) estimated from M samples of S drawn under P: F = −log((1/M) Σ_m exp(−S_m/λ)),
 /// evaluated as min S/λ − log((1/M) Σ_m exp(−(S_m − min S)/λ)) so that it never overflows.

@@ -41,6 +41,9 @@ struct Config {
   double cross_term = 1;              // γ on q̃'s cross term (1: Eq. 35)
   double sampler_nu_factor = 1;       // the sampler's ν = this · ν (1: the world's law)
   double sampler_sigma_j_factor = 1;  // the sampler's Σ_J = this · Σ_J
+  // R8 (errata E21): the weights' temperature adapted per iteration so that ESS/M stays in
+  // [ess_band_low, ess_band_high]; both 0 (the default): λ fixed, as in the paper.
+  double ess_band_low = 0, ess_band_high = 0;
   unsigned long long seed = 1;
   std::vector<double> initial_state;  // empty: the system's default
   // The cart pole's w_x, the weight of x² in its state cost q; NaN: the system's own (the cart
