@@ -39,7 +39,8 @@ const std::map<std::string, Value> kValues = {
     {"alpha_decay", {0.6, "0.6"}},          {"alpha_offset", {5.0, "5"}},
     {"steps", {12, "12"}},                  {"iterations", {2, "2"}},
     {"cross_term", {0.5, "0.5"}},           {"sampler_nu_factor", {0.5, "0.5"}},
-    {"sampler_sigma_j_factor", {2.0, "2"}},
+    {"sampler_sigma_j_factor", {2.0, "2"}}, {"ess_band_low", {0.05, "0.05"}},
+    {"ess_band_high", {0.2, "0.2"}},
     {"sigma_j_reading", {"standard_deviation", "standard_deviation"}},
     {"cart_position_weight", {10.0, "10"}},
 };
