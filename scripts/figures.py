@@ -7,11 +7,16 @@ Reads (OUT_DIR is the directory given to `mppi-jump reproduce`):
                                                   (same trial, same disturbances): cart position,
                                                   pole angle from upright, Gaussian and Poisson noise.
   table1/summary.json (optional)                  key "figure1" -> the trial number in the title.
-  table2/bands.csv                                Figures 2-5: quadrotor mean and 95 % band over trials
-                                                  (Σ_J=20, 3000 samples: Figs. 2-3; 6000: Figs. 4-5).
+  table2/bands.csv                                Figures 2-5: quadrotor mean and band (mean ± 1.96 SD
+                                                  across trials: their spread, not a confidence interval
+                                                  of the mean) of new and old (Σ_J=20, 3000 samples:
+                                                  Figs. 2-3; 6000: Figs. 4-5); the other controllers in
+                                                  figures of their own, 2b-5b.
   table2/total_variance.csv                       Figure 6: total variance per controller, grouped by
                                                   (Σ_J, samples); also gives each row's Σ_J, ν, samples.
-Writes OUT_DIR/figures/figureN.png (dpi 150) and figureN.svg for N = 1..6, deterministically.
+Writes OUT_DIR/figures/figureN.png (dpi 150) and figureN.svg for N = 1..6 (and 2b..5b when the data
+hold controllers besides new and old), deterministically. Figure 1 refuses two CSV files whose
+noise differs: new and old must face the same disturbances.
 A missing input is an error; a row absent from the table2 data skips its figure with a warning.
 """
 
@@ -60,15 +65,23 @@ def save(fig, out_dir, n):
     print(f"wrote {path}.png and {path}.svg")
 
 
+def jump_scale(out_dir, dt):
+    """How a mark moves the state (x += H ε_J · this): the experiment's jump_scaling (errata E4)."""
+    path = os.path.join(out_dir, "table1", "manifest.json")
+    scaling = "algorithm1"
+    if os.path.isfile(path):
+        with open(path, encoding="utf-8") as f:
+            scaling = json.load(f)["experiment"].get("settings", {}).get("jump_scaling", "algorithm1")
+    return {"algorithm1": math.sqrt(dt), "sde": 1.0, "dt": dt}[scaling], scaling
+
+
 def episode(path):
-    """Time, states and noise of one episode; the last row (final state only) has no noise."""
+    """Time, cart position, the pole's angle from upright unwrapped (θ − π, continuous: ±2π is
+    upright again after a full turn), and the world's noise of each step: ε and I·ε_J as drawn."""
     rows = read_csv(path)
     t = np.array([float(r["t"]) for r in rows])
     x = np.array([float(r["x"]) for r in rows])
-    a = np.array([float(r["theta"]) for r in rows]) - math.pi
-    a = np.arctan2(np.sin(a), np.cos(a))
-    a[a <= -math.pi] = math.pi  # wrap to (-pi, pi]
-    a[1:][np.abs(np.diff(a)) > math.pi] = np.nan  # break the line where it wraps around
+    a = np.unwrap(np.array([float(r["theta"]) for r in rows])) - math.pi
     noisy = [r for r in rows if r["u0"] != ""]
     tn = np.array([float(r["t"]) for r in noisy])
     eps = np.array([float(r["eps0"]) for r in noisy])
@@ -90,6 +103,9 @@ def label_panels(ax, panels):
 def figure1(out_dir):
     d = os.path.join(out_dir, "table1")
     runs = {c: episode(os.path.join(d, f"figure1_{c}.csv")) for c in ("new", "old")}
+    (t, _, _, tn, eps, jump), (_, _, _, tn_o, eps_o, jump_o) = runs["new"], runs["old"]
+    if not (np.array_equal(tn, tn_o) and np.array_equal(eps, eps_o) and np.array_equal(jump, jump_o)):
+        sys.exit("figures.py: figure 1's new and old episodes do not face the same noise")
     trial = ""
     summary = os.path.join(d, "summary.json")
     if os.path.isfile(summary):
@@ -97,17 +113,22 @@ def figure1(out_dir):
             pick = json.load(f).get("figure1")
         if pick:
             trial = f", trial {pick['trial']}"
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for c, (t, x, a, tn, eps, jump) in runs.items():
+    dt = float(t[1] - t[0])
+    scale, scaling = jump_scale(out_dir, dt)
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    for c, (t, x, a, _, _, _) in runs.items():
         colour, _ = style(c, ["new", "old"])
-        noise = dict(color=colour, linestyle="-" if c == "new" else "--",
-                     linewidth=1.0 if c == "new" else 0.7, label=c)
         ax[0, 0].plot(t, x, color=colour, label=c)
         ax[0, 1].plot(t, a, color=colour, label=c)
-        ax[1, 0].plot(tn, eps, **noise)
-        ax[1, 1].plot(tn, jump, **noise)
-    panels = [("cart position", "x [m]"), ("pole angle from upright", "angle [rad]"),
-              ("Gaussian noise", "ε"), ("Poisson noise", "jump size")]
+    # One world: both controllers face these draws (checked above), drawn once.
+    ax[1, 0].plot(tn, eps * math.sqrt(dt), color="black", linewidth=0.7, label="new and old alike")
+    ax[1, 1].plot(tn, jump * scale, color="black", linewidth=0.9, label="new and old alike")
+    for k in (-1, 0, 1):
+        ax[0, 1].axhline(2 * math.pi * k, color="grey", linewidth=0.6, linestyle=":")
+    jump_unit = {"algorithm1": "√Δt·I·ε$_J$", "sde": "I·ε$_J$", "dt": "Δt·I·ε$_J$"}[scaling]
+    panels = [("cart position", "x [m]"), ("pole angle from upright, unwrapped (dotted: upright)", "θ − π [rad]"),
+              ("Gaussian noise as it enters the state (x += B·√Δt·ε)", "√Δt·ε"),
+              (f"Poisson noise as it enters the state (x += H·{jump_unit})", jump_unit)]
     label_panels(ax, panels)
     fig.suptitle(f"Figure 1: cart-pole{trial} — new and old MPPI under the same disturbances")
     fig.tight_layout()
@@ -128,12 +149,19 @@ def pick_row(rows, sigma_j, samples, nu=0.2):
     return hits[0][2] if hits else None
 
 
-def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what):
+BAND_NOTE = ("Lines: the mean over trials; bands: mean ± 1.96 SD across trials (the spread of the trials, "
+             "not a confidence interval of the mean). Crashed trials are included with their states after "
+             "the crash; aborted (non-finite) episodes are left out (the report counts them).")
+HATCHES = {"old": "///", "old-sg": "\\\\\\"}
+
+
+def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what, wanted, suffix=""):
+    """Figure n (+ suffix) of the controllers in `wanted` present in the row's data; False if none is."""
     row = pick_row(rows, sigma_j, samples)
     if row is None:
         print(f"figures.py: warning: no Σ_J={sigma_j:g}, {samples:g}-sample row in table2; "
-              f"skipping figure {n}", file=sys.stderr)
-        return
+              f"skipping figure {n}{suffix}", file=sys.stderr)
+        return False
     data = {}  # (controller, state) -> lists of t, mean, lower, upper
     order = []
     for r in bands:
@@ -144,22 +172,30 @@ def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what):
         cols = data.setdefault((r["controller"], r["state"]), ([], [], [], []))
         for col, key in zip(cols, ("t", "mean", "lower", "upper")):
             col.append(float(r[key]))
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    shown = [c for c in order if wanted(c)]
+    if not shown:
+        return False
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
     for a, (state, title, ylabel) in zip(ax.flat, states):
-        for c in order:
+        for c in shown:
             if (c, state) not in data:
-                print(f"figures.py: warning: figure {n}: no {state} for {c}", file=sys.stderr)
+                print(f"figures.py: warning: figure {n}{suffix}: no {state} for {c}", file=sys.stderr)
                 continue
             t, mean, lower, upper = (np.array(v) for v in data[(c, state)])
             colour, ls = style(c, order)
-            a.fill_between(t, lower, upper, color=colour, alpha=0.25, linewidth=0)
-            a.plot(t, mean, color=colour, linestyle=ls, label=c)
+            # Hatched or filled, each band with its own edge, so overlapping bands stay apart.
+            hatch = HATCHES.get(c)
+            a.fill_between(t, lower, upper, facecolor="none" if hatch else colour, alpha=1.0 if hatch else 0.22,
+                           edgecolor=colour, hatch=hatch, linewidth=0.6, label=f"{c}: mean ± 1.96 SD")
+            a.plot(t, mean, color=colour, linestyle=ls, label=f"{c}: mean")
     label_panels(ax, [(title, ylabel) for _, title, ylabel in states])
     _, nu, _, _ = rows[row]
-    fig.suptitle(f"Figure {n}: quadrotor {what}, {samples:g} samples, ν={nu:g}, Σ$_J$={sigma_j:g}"
-                 " — mean and 95 % band over trials")
-    fig.tight_layout()
-    save(fig, out_dir, n)
+    fig.suptitle(f"Figure {n}{suffix}: quadrotor {what}, {samples:g} samples, ν={nu:g}, Σ$_J$={sigma_j:g}"
+                 f" — {', '.join(shown)}")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.text(0.5, 0.012, BAND_NOTE, ha="center", va="bottom", fontsize="small", wrap=True)
+    save(fig, out_dir, f"{n}{suffix}")
+    return True
 
 
 def figure6(out_dir, tv, rows):
@@ -183,14 +219,17 @@ def figure6(out_dir, tv, rows):
     ax.set_xticks(x)
     ax.set_xticklabels(labels)
     ax.set_xlabel("setting (Σ$_J$, samples)")
-    ax.set_ylabel("total variance")
+    ax.set_ylabel("Σ over states and kept times of the variance over trials")
     positive = [v for v in value.values() if v > 0]
     if positive and max(positive) / min(positive) > 100:
         ax.set_yscale("log")
     ax.grid(axis="y", alpha=0.3)
     ax.legend(loc="best")
     ax.set_title("Figure 6: quadrotor — total variance of the state over trials")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.text(0.5, 0.01, "Summed over the 13 states (mixed units: m², (m/s)², quaternion², (rad/s)²) and the "
+             "time points kept (every stride-th step); crashed trials included with their states after the "
+             "crash; aborted episodes left out.", ha="center", va="bottom", fontsize="small", wrap=True)
     save(fig, out_dir, 6)
 
 
@@ -212,10 +251,11 @@ def main(argv):
     # (the tests' tiny experiments use other sample counts).
     ms = sorted({float(r["samples"]) for r in tv if float(r["sigma_j"]) == 20.0})
     small, large = (ms[0], ms[-1]) if ms else (3000.0, 6000.0)
-    band_figure(out_dir, 2, bands, rows, 20.0, small, QUAD_POSITIONS, "position")
-    band_figure(out_dir, 3, bands, rows, 20.0, small, QUAD_VELOCITIES, "velocity")
-    band_figure(out_dir, 4, bands, rows, 20.0, large, QUAD_POSITIONS, "position")
-    band_figure(out_dir, 5, bands, rows, 20.0, large, QUAD_VELOCITIES, "velocity")
+    # Figures 2-5 as the paper draws them (new and old), and the other controllers in 2b-5b.
+    for n, m, states, what in ((2, small, QUAD_POSITIONS, "position"), (3, small, QUAD_VELOCITIES, "velocity"),
+                               (4, large, QUAD_POSITIONS, "position"), (5, large, QUAD_VELOCITIES, "velocity")):
+        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c in COLOURS)
+        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c not in COLOURS, "b")
     figure6(out_dir, tv, rows)
 
 
