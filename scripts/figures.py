@@ -149,13 +149,19 @@ def pick_row(rows, sigma_j, samples, nu=0.2):
     return hits[0][2] if hits else None
 
 
-BAND_NOTE = ("Lines: the mean over trials; bands: mean ± 1.96 SD across trials (the spread of the trials, "
-             "not a confidence interval of the mean). Crashed trials are included with their states after "
-             "the crash; aborted (non-finite) episodes are left out (the report counts them).")
+def band_note(frozen):
+    crashes = ("A crashed run is frozen at its first kept time below the floor (z < 0)" if frozen else
+               "Crashed trials are included with their states after the crash")
+    return ("Lines: the mean over trials; bands: mean ± 1.96 SD across trials (the spread of the trials, "
+            f"not a confidence interval of the mean). {crashes}; aborted (non-finite) episodes are left "
+            "out (the report counts them).")
+
+
+
 HATCHES = {"old": "///", "old-sg": "\\\\\\"}
 
 
-def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what, wanted, suffix=""):
+def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what, wanted, frozen, suffix=""):
     """Figure n (+ suffix) of the controllers in `wanted` present in the row's data; False if none is."""
     row = pick_row(rows, sigma_j, samples)
     if row is None:
@@ -193,7 +199,7 @@ def band_figure(out_dir, n, bands, rows, sigma_j, samples, states, what, wanted,
     fig.suptitle(f"Figure {n}{suffix}: quadrotor {what}, {samples:g} samples, ν={nu:g}, Σ$_J$={sigma_j:g}"
                  f" — {', '.join(shown)}")
     fig.tight_layout(rect=(0, 0.05, 1, 1))
-    fig.text(0.5, 0.012, BAND_NOTE, ha="center", va="bottom", fontsize="small", wrap=True)
+    fig.text(0.5, 0.012, band_note(frozen), ha="center", va="bottom", fontsize="small", wrap=True)
     save(fig, out_dir, f"{n}{suffix}")
     return True
 
@@ -207,29 +213,40 @@ def figure6(out_dir, tv, rows):
             order.append(r["controller"])
     value = {((float(r["sigma_j"]), float(r["nu"]), float(r["samples"])), r["controller"]):
              float(r["total_variance"]) for r in tv}
+    # Written since issue 19 §4: crashed runs frozen at the crash, and the total as they ran beside.
+    frozen = bool(tv) and "total_variance_with_post_crash" in tv[0]
+    after = {((float(r["sigma_j"]), float(r["nu"]), float(r["samples"])), r["controller"]):
+             float(r["total_variance_with_post_crash"]) for r in tv} if frozen else {}
     fig, ax = plt.subplots(figsize=(9, 5))
     width = 0.8 / max(len(order), 1)
     x = np.arange(len(groups))
     for i, c in enumerate(order):
         colour, ls = style(c, order)
         heights = [value.get((g, c), np.nan) for g in groups]
-        ax.bar(x + (i - (len(order) - 1) / 2) * width, heights, width, color=colour, label=c,
+        at = x + (i - (len(order) - 1) / 2) * width
+        if frozen:  # the total with the post-crash states: an outline behind the frozen one
+            ax.bar(at, [after.get((g, c), np.nan) for g in groups], width, facecolor="none", edgecolor=colour,
+                   hatch="..", linewidth=0.8, label=f"{c}, with post-crash states")
+        ax.bar(at, heights, width, color=colour, label=c + (", crashed runs frozen" if frozen else ""),
                edgecolor="black" if ls == "--" else colour, linestyle=ls, linewidth=0.8)
     labels = [(f"ν={nu:g}, " if len(nus) > 1 else "") + f"Σ$_J$={s:g}, {m:g}" for s, nu, m in groups]
     ax.set_xticks(x)
     ax.set_xticklabels(labels)
     ax.set_xlabel("setting (Σ$_J$, samples)")
     ax.set_ylabel("Σ over states and kept times of the variance over trials")
-    positive = [v for v in value.values() if v > 0]
+    positive = [v for v in list(value.values()) + list(after.values()) if v > 0]
     if positive and max(positive) / min(positive) > 100:
         ax.set_yscale("log")
     ax.grid(axis="y", alpha=0.3)
     ax.legend(loc="best")
     ax.set_title("Figure 6: quadrotor — total variance of the state over trials")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
+    crashes = ("crashed runs frozen at the first kept time below the floor (z < 0); dotted outlines: the same "
+               "with the states after the crash" if frozen else "crashed trials included with their states after "
+               "the crash")
     fig.text(0.5, 0.01, "Summed over the 13 states (mixed units: m², (m/s)², quaternion², (rad/s)²) and the "
-             "time points kept (every stride-th step); crashed trials included with their states after the "
-             "crash; aborted episodes left out.", ha="center", va="bottom", fontsize="small", wrap=True)
+             f"time points kept (every stride-th step); {crashes}; aborted episodes left out.", ha="center",
+             va="bottom", fontsize="small", wrap=True)
     save(fig, out_dir, 6)
 
 
@@ -245,6 +262,8 @@ def main(argv):
     bands = read_csv(os.path.join(table2, "bands.csv"))
     tv = read_csv(os.path.join(table2, "total_variance.csv"))
     rows = table2_rows(tv)
+    # The writer since issue 19 §4 freezes crashed runs (bands and Fig. 6) and says so in this column.
+    frozen = bool(tv) and "total_variance_with_post_crash" in tv[0]
     os.makedirs(os.path.join(out_dir, "figures"), exist_ok=True)
     figure1(out_dir)
     # The paper's 3000 and 6000 samples: the smallest and the largest M kept at Σ_J = 20
@@ -254,8 +273,8 @@ def main(argv):
     # Figures 2-5 as the paper draws them (new and old), and the other controllers in 2b-5b.
     for n, m, states, what in ((2, small, QUAD_POSITIONS, "position"), (3, small, QUAD_VELOCITIES, "velocity"),
                                (4, large, QUAD_POSITIONS, "position"), (5, large, QUAD_VELOCITIES, "velocity")):
-        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c in COLOURS)
-        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c not in COLOURS, "b")
+        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c in COLOURS, frozen)
+        band_figure(out_dir, n, bands, rows, 20.0, m, states, what, lambda c: c not in COLOURS, frozen, "b")
     figure6(out_dir, tv, rows)
 
 

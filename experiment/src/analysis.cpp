@@ -77,6 +77,31 @@ double roll_of(const Vector& s) {
   return std::atan2(2.0 * (s[6] * s[7] + s[8] * s[9]), 1.0 - 2.0 * (s[7] * s[7] + s[8] * s[8]));
 }
 
+// The mean, sd and total variance over `runs` (time x (1 + states) each), into b.
+double moments(const std::vector<Matrix>& runs, Eigen::Index n, bool roll, Bands* b) {
+  const Eigen::Index k = n + (roll ? 1 : 0);
+  const Eigen::Index T = runs.empty() ? 0 : runs[0].rows();
+  if (b) b->mean = Matrix::Zero(k, T), b->sd = Matrix::Zero(k, T);
+  const double K = static_cast<double>(runs.size());
+  double total = 0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    for (Eigen::Index i = 0; i < k; ++i) {
+      std::vector<double> v;
+      for (const Matrix& m : runs) {
+        const Vector s = m.row(t).segment(1, n).transpose();
+        v.push_back(i < n ? s[i] : roll_of(s));
+      }
+      double mean = 0, ss = 0;  // two passes: the sample variance without cancellation
+      for (double x : v) mean += x / K;
+      for (double x : v) ss += (x - mean) * (x - mean);
+      const double var = K > 1 ? ss / (K - 1) : 0.0;
+      if (b) b->mean(i, t) = mean, b->sd(i, t) = std::sqrt(var);
+      if (i < n) total += var;  // the states only, not the derived roll
+    }
+  }
+  return total;
+}
+
 Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::string& controller) {
   Bands b;
   std::vector<Matrix> runs;
@@ -95,31 +120,24 @@ Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::strin
       ++b.excluded;
   }
   b.used = static_cast<int>(runs.size());
-  const bool roll = e.system == "quadrotor";
+  const bool quadrotor = e.system == "quadrotor";
   const Eigen::Index n = static_cast<Eigen::Index>(b.names.size());
-  const Eigen::Index k = n + (roll ? 1 : 0);
-  if (roll) b.names.push_back("roll");
-  const Eigen::Index T = runs.empty() ? 0 : longest;
-  b.mean = Matrix::Zero(k, T);
-  b.sd = Matrix::Zero(k, T);
-  for (Eigen::Index t = 0; t < T; ++t) b.time.push_back(runs[0](t, 0));
-  const double K = static_cast<double>(runs.size());
-  for (Eigen::Index t = 0; t < T; ++t) {
-    for (Eigen::Index i = 0; i < k; ++i) {
-      std::vector<double> v;
-      for (const Matrix& m : runs) {
-        const Vector s = m.row(t).segment(1, n).transpose();
-        v.push_back(i < n ? s[i] : roll_of(s));
-      }
-      double mean = 0, ss = 0;  // two passes: the sample variance without cancellation
-      for (double x : v) mean += x / K;
-      for (double x : v) ss += (x - mean) * (x - mean);
-      const double var = K > 1 ? ss / (K - 1) : 0.0;
-      b.mean(i, t) = mean;
-      b.sd(i, t) = std::sqrt(var);
-      if (i < n) b.total_variance += var;  // the states only, not the derived roll
-    }
+  b.total_variance_with_post_crash = moments(runs, n, quadrotor, nullptr);
+  // A crash (quadrotor_crash_outcome: z < 0) freezes the run at the first kept time below the floor.
+  const auto z = std::find(b.names.begin(), b.names.end(), "pz");
+  if (quadrotor && z != b.names.end()) {
+    const Eigen::Index col = 1 + (z - b.names.begin());
+    for (Matrix& m : runs)
+      for (Eigen::Index t = 0; t < m.rows(); ++t)
+        if (m(t, col) < 0) {
+          ++b.frozen;
+          for (Eigen::Index later = t + 1; later < m.rows(); ++later) m.row(later).tail(n) = m.row(t).tail(n);
+          break;
+        }
   }
+  if (quadrotor) b.names.push_back("roll");
+  for (Eigen::Index t = 0; t < (runs.empty() ? 0 : longest); ++t) b.time.push_back(runs[0](t, 0));
+  b.total_variance = moments(runs, n, quadrotor, &b);
   return b;
 }
 

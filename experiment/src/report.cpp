@@ -210,9 +210,14 @@ void write_total_variance(std::ostream& md, const Experiment& e, const Analysis&
     for (const auto& c : e.controllers)
       if (e.rows[r].trajectories && a.rows[r].bands.at(c.name).excluded)
         excluded_note += e.rows[r].label + " " + c.name + ": " + std::to_string(a.rows[r].bands.at(c.name).excluded) + "; ";
+  const bool frozen = e.system == "quadrotor";
   md << "\n### Total variance (Fig. 6)\n\nΣ over states and kept time points (every " << e.trajectory_stride
      << " steps) of the variance over trials; trials whose episode aborted (a non-finite state) are left out"
-     << (excluded_note.empty() ? std::string(" (none was)") : " (" + excluded_note + ")") << ".\n\n| row | M |";
+     << (excluded_note.empty() ? std::string(" (none was)") : " (" + excluded_note + ")") << ".";
+  if (frozen)
+    md << " A run that crashes (z < 0 at a kept time) is frozen there, since the model has no floor and would fall"
+          " on; each cell gives that, then in brackets the total with the post-crash states, and the runs frozen.";
+  md << "\n\n| row | M |";
   for (const auto& c : e.controllers) md << " " << c.name << " |";
   md << "\n|---|---|";
   for (std::size_t i = 0; i < e.controllers.size(); ++i) md << "---|";
@@ -220,7 +225,12 @@ void write_total_variance(std::ostream& md, const Experiment& e, const Analysis&
   for (std::size_t r = 0; r < e.rows.size(); ++r) {
     if (!e.rows[r].trajectories) continue;
     md << "| " << e.rows[r].label << " | " << a.rows[r].samples << " |";
-    for (const auto& c : e.controllers) md << " " << fmt("%.4g", a.rows[r].bands.at(c.name).total_variance) << " |";
+    for (const auto& c : e.controllers) {
+      const Bands& b = a.rows[r].bands.at(c.name);
+      md << " " << fmt("%.4g", b.total_variance);
+      if (frozen) md << " [" << fmt("%.4g", b.total_variance_with_post_crash) << "; " << b.frozen << " frozen]";
+      md << " |";
+    }
     md << "\n";
   }
   md << "\n";
@@ -230,7 +240,9 @@ void write_total_variance(std::ostream& md, const Experiment& e, const Analysis&
 void write_band_files(const fs::path& dir, const Experiment& e, const Analysis& a) {
   std::ostringstream bands_csv, tv_csv;
   bands_csv << "row,label,samples,controller,state,t,mean,lower,upper\n";
-  tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance\n";
+  const bool frozen = e.system == "quadrotor";  // crashed runs frozen: both totals (issue 19 §4)
+  tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance" << (frozen ? ",total_variance_with_post_crash" : "")
+         << "\n";
   for (std::size_t r = 0; r < e.rows.size(); ++r) {
     if (!e.rows[r].trajectories) continue;
     const RowAnalysis& row = a.rows[r];
@@ -245,7 +257,9 @@ void write_band_files(const fs::path& dir, const Experiment& e, const Analysis& 
                     << fmt("%.9g", m + h) << '\n';
         }
       tv_csv << r << ",\"" << e.rows[r].label << "\"," << row.samples << ',' << row.sigma_j << ',' << row.nu << ','
-             << c.name << ',' << fmt("%.9g", b.total_variance) << '\n';
+             << c.name << ',' << fmt("%.9g", b.total_variance);
+      if (frozen) tv_csv << ',' << fmt("%.9g", b.total_variance_with_post_crash);
+      tv_csv << '\n';
     }
   }
   write_file_atomically((dir / "bands.csv").string(), [&](std::ostream& out) { out << bands_csv.str(); });
@@ -348,6 +362,10 @@ json report_summary(const Experiment& e, const Analysis& a) {
         const Bands& b = a.rows[r].bands.at(c.name);
         out["total_variance"] = b.total_variance;
         out["variance_trials"] = {{"used", b.used}, {"excluded_aborted", b.excluded}};
+        if (e.system == "quadrotor") {  // crashed runs frozen at the crash (issue 19 §4)
+          out["total_variance_with_post_crash"] = b.total_variance_with_post_crash;
+          out["variance_trials"]["frozen_at_crash"] = b.frozen;
+        }
       }
     }
     summary["rows"].push_back(row_json);

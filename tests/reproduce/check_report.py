@@ -260,7 +260,8 @@ def check_rows(d, e, summary, report, trials, K, names, by):
             runs = []
             for t in range(K):
                 with open(os.path.join(d, "trajectories", f"r{i}-{name}-t{t}.csv"), encoding="utf-8") as f:
-                    rows = list(csv.reader(f))[1:]
+                    rows = list(csv.reader(f))
+                header, rows = rows[0], rows[1:]
                 runs.append([[float(x) for x in r[1:]] for r in rows])
             # Aborted episodes (shorter, or a non-finite state) are left out and counted.
             T = max(len(r) for r in runs)
@@ -268,13 +269,32 @@ def check_rows(d, e, summary, report, trials, K, names, by):
             got = summary["rows"][i]["controllers"][name]["variance_trials"]
             check((got["used"], got["excluded_aborted"]) == (len(kept), K - len(kept)), f"{d}: row {i} {name} kept trials")
             runs, K_all, K = kept, K, len(kept)
-            total = 0.0
-            for t in range(T):
-                for s in range(len(runs[0][0])):
-                    xs = [r[t][s] for r in runs]
-                    mean = sum(xs) / K
-                    total += sum((x - mean) ** 2 for x in xs) / (K - 1) if K > 1 else 0.0
-            close(summary["rows"][i]["controllers"][name]["total_variance"], total, f"{d}: row {i} {name} total variance", 1e-10)
+
+            def total_variance(runs):
+                total = 0.0
+                for t in range(T):
+                    for s in range(len(runs[0][0])):
+                        xs = [r[t][s] for r in runs]
+                        mean = sum(xs) / K
+                        total += sum((x - mean) ** 2 for x in xs) / (K - 1) if K > 1 else 0.0
+                return total
+
+            cell = summary["rows"][i]["controllers"][name]
+            if e["system"] == "quadrotor":
+                # A crash (z < 0, the state pz) freezes the run at the first kept time below the floor;
+                # the total with the post-crash states is reported beside (issue 19 §4).
+                close(cell["total_variance_with_post_crash"], total_variance(runs),
+                      f"{d}: row {i} {name} total variance with post-crash states", 1e-10)
+                z = header.index("pz") - 1
+                frozen = 0
+                for r in runs:
+                    crash = next((t for t in range(T) if r[t][z] < 0), None)
+                    if crash is not None:
+                        frozen += 1
+                        for t in range(crash + 1, T):
+                            r[t] = list(r[crash])
+                check(cell["variance_trials"]["frozen_at_crash"] == frozen, f"{d}: row {i} {name} runs frozen at a crash")
+            close(cell["total_variance"], total_variance(runs), f"{d}: row {i} {name} total variance", 1e-10)
             K = K_all
 
     # Fig. 1: the first trial where old failed and new succeeded.

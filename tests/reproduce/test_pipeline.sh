@@ -274,4 +274,32 @@ set -e
 [ $rc -eq 2 ] && echo "$msg" | grep -q "two files name the experiment 'table1'" && [ ! -e "$work/twice" ] \
   || fail "one experiment given twice: exit $rc '$msg'"
 
+# 9. A quadrotor run that crashes is frozen at its first kept time below the floor (issue 19 §4):
+#    one trajectory of the oracle's Table II made to fall through z = 0 half-way, the report
+#    rewritten from the folder; check_report.py recomputes both totals (frozen, and with the
+#    post-crash states) and the count of frozen runs, which must be 1 and change the total.
+cp -r "$work/one" "$work/crash"
+traj="$work/crash/table2/trajectories/r0-new-t0.csv"
+[ -f "$traj" ] || fail "no trajectory $traj to plant a crash in"
+/usr/bin/python3 - "$traj" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+z = rows[0].index("pz")
+body = rows[1:]
+for k, r in enumerate(body[len(body) // 2:]):
+    r[z] = repr(-0.5 - 0.3 * k)  # below the floor from half-way, falling on
+csv.writer(open(sys.argv[1], "w", newline=""), lineterminator="\n").writerows([rows[0]] + body)
+PY
+"$bin" reproduce table2 --experiment "$t2" --out "$work/crash" --no-figures 2>/dev/null
+/usr/bin/python3 "$src/check_report.py" "$work/crash"
+/usr/bin/python3 - "$work/crash/table2/summary.json" <<'PY'
+import json, sys
+cell = json.load(open(sys.argv[1]))["rows"][0]["controllers"]["new"]
+if cell["variance_trials"]["frozen_at_crash"] != 1:
+    sys.exit(f"FAIL: frozen_at_crash {cell['variance_trials']['frozen_at_crash']}, want 1")
+if not cell["total_variance"] < cell["total_variance_with_post_crash"]:
+    sys.exit("FAIL: freezing the crashed run did not lower its row's total variance")
+PY
+grep -q "frozen\]" "$work/crash/table2/report.md" || fail "the report's Fig. 6 table does not count the frozen runs"
+
 echo "reproduce pipeline: all checks passed"

@@ -30,14 +30,18 @@ struct Pairing {
   double p = 1;
 };
 
-/// Total variance (Fig. 6) and the mean and 95 % band (Figs. 2-5) over the kept trajectories of
-/// the trials that ran to the end with finite states; the others (aborted: a crash) are counted.
+/// Total variance (Fig. 6) and the mean and band, mean ± 1.96 SD across trials (Figs. 2-5), over
+/// the kept trajectories of the trials that ran to the end with finite states; the others
+/// (aborted) are counted. A quadrotor run that crashes (z < 0 at a kept time) is frozen at the
+/// first such time, since the model has no floor and would fall on (issue 19 §4); the total
+/// variance with its post-crash states is kept beside, for Fig. 6's comparison.
 struct Bands {
   std::vector<std::string> names;
   std::vector<double> time;
-  Matrix mean, sd;  // (states + roll) x time
-  double total_variance = 0;
-  int used = 0, excluded = 0;
+  Matrix mean, sd;  // (states + roll) x time, crashed runs frozen
+  double total_variance = 0;                  // crashed runs frozen at the crash
+  double total_variance_with_post_crash = 0;  // as they ran
+  int used = 0, excluded = 0, frozen = 0;
 };
 
 /// A finding of the paper, and whether the records confirm it.
