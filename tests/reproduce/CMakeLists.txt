@@ -24,7 +24,11 @@ add_test(NAME reproduce.committed_reports
 add_test(NAME reproduce.committed_reports_first_calibration
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
                  ${PROJECT_SOURCE_DIR}/docs/reproduction/first-calibration)
-set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration PROPERTIES LABELS reproduce)
+add_test(NAME reproduce.committed_reports_matched
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
+                 ${PROJECT_SOURCE_DIR}/docs/reproduction/matched)
+set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration
+                     reproduce.committed_reports_matched PROPERTIES LABELS reproduce)
 
 # The multiverse (docs/reproduction/preregistration.md §2 and amendment 1): the experiment files
 # are what experiments/multiverse/generate.py writes (the C++ side, that each parses and resolves
