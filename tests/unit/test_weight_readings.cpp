@@ -40,6 +40,16 @@ double step_cost(double gamma) {
                                                  scalar_metric(2.0, 2.0), Matrix::Constant(1, 1, 2.0), p);
 }
 
+// A short cart-pole episode's settings through the settings layer, the world jumping at ν.
+engine::Config short_cartpole(int samples, int steps, int horizon, double nu) {
+  engine::Config c = engine::default_config("cartpole");
+  c.samples = samples;
+  c.steps = steps;
+  c.horizon = horizon;
+  c.nu = nu;
+  return c;
+}
+
 SamplerSettings cartpole_sampler() {
   SamplerSettings s;
   s.samples = 40;
@@ -202,11 +212,7 @@ TEST(SamplerJumpLaw, WithNoSampledJumpsTheNewControllerIsTheOldBitForBit) {
   // Pre-registered check of R5 (docs/reproduction/preregistration.md §2): sampler ν = 0 makes
   // new equal old, for both laws and every implementation, through the settings layer.
   const CartPole system;
-  engine::Config c = engine::default_config("cartpole");
-  c.samples = 48;
-  c.steps = 12;
-  c.horizon = 20;
-  c.nu = 5.0;
+  engine::Config c = short_cartpole(48, 12, 20, 5.0);
   c.sampler_nu_factor = 0.0;
   c.sampler_sigma_j_factor = 0.5;
   for (const std::string law : {"is", "sg"}) {
@@ -342,11 +348,7 @@ TEST(AdaptedTemperature, EveryIterationOfAnEpisodeHasItsEssInTheBand) {
   // Through the settings layer, for both laws and every implementation: the recorded ESS of
   // each iteration is in [5 %, 20 %] of M; without the band it is not (the band does something).
   const CartPole system;
-  engine::Config c = engine::default_config("cartpole");
-  c.samples = 200;
-  c.steps = 15;
-  c.horizon = 30;
-  c.nu = 5.0;
+  engine::Config c = short_cartpole(200, 15, 30, 5.0);
   for (const std::string law : {"is", "sg"}) {
     c.law = law;
     c.ess_band_low = 0.0, c.ess_band_high = 0.0;
