@@ -7,6 +7,8 @@
 # instead of each shard running it again. Each shard folder is OUT/shard<i>; a task that dies
 # is resubmitted as is and resumes.
 # `merge` writes OUT/merged: the same report, byte for byte, as one process would.
+# A study instead of the shipped tables (e.g. the multiverse's screenings): set
+#   MPPI_JUMP_EXPERIMENTS="experiments/multiverse/table1-R1-screening.json ..." for all three jobs.
 # Not run in CI (no Slurm here); tests/reproduce/test_pipeline.sh runs the same commands
 # under GNU parallel.
 #SBATCH --job-name=mppi-jump-reproduce
@@ -16,13 +18,16 @@ set -euo pipefail
 bin=${MPPI_JUMP:-./build/app/mppi-jump}
 mode=$1 out=$2
 export OMP_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
+# shellcheck disable=SC2206  # the list is split on spaces on purpose
+targets=(table1 table2)
+[ -z "${MPPI_JUMP_EXPERIMENTS:-}" ] || targets=(table1 --experiment ${MPPI_JUMP_EXPERIMENTS})
 case "$mode" in
   calibrate)
-    "$bin" reproduce table1 table2 --calibration-only --out "$out/calibration" ;;
+    "$bin" reproduce "${targets[@]}" --calibration-only --out "$out/calibration" ;;
   run)
     i=${SLURM_ARRAY_TASK_ID:?run this as an array job}
     n=${SLURM_ARRAY_TASK_COUNT:?run this as an array job}
-    "$bin" reproduce table1 table2 --shard "$i/$n" --out "$out/shard$i" --calibration-from "$out/calibration" ;;
+    "$bin" reproduce "${targets[@]}" --shard "$i/$n" --out "$out/shard$i" --calibration-from "$out/calibration" ;;
   merge)
     n=$3
     from=()
