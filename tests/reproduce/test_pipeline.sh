@@ -267,6 +267,19 @@ head -n 1 "$work/study2.log" | grep -q "^\[study\] 3 experiments into $work/stud
   || fail "resumed study's first line: '$(head -n 1 "$work/study2.log")', want $(( want - held )) episodes"
 same "$work/one" "$work/study"
 same_matched "$work/matched" "$work/study" tiny-matched
+# The same study through scripts/reproduce-slurm.sh's three jobs (the array's two tasks run here
+# one after the other): the merged folders hold one run's records and summaries.
+slurm="$src/../../scripts/reproduce-slurm.sh"
+export MPPI_JUMP="$bin" MPPI_JUMP_EXPERIMENTS="$t1 $t2 $tm"
+bash "$slurm" calibrate "$work/slurm" 2>/dev/null
+for i in 0 1; do SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_TASK_COUNT=2 bash "$slurm" run "$work/slurm" 2>/dev/null; done
+bash "$slurm" merge "$work/slurm" 2 >/dev/null 2>&1
+unset MPPI_JUMP MPPI_JUMP_EXPERIMENTS
+for e in table1 table2 tiny-matched; do
+  for f in calibration.jsonl trials.jsonl summary.json trials.csv; do
+    cmp -s "$work/study/$e/$f" "$work/slurm/merged/$e/$f" || fail "slurm study: $e/$f differs from one run's"
+  done
+done
 # Two files naming one experiment would share a folder: refused before anything is written.
 set +e
 msg=$("$bin" reproduce table1 --experiment "$t1" "$t1" --out "$work/twice" --no-figures 2>&1); rc=$?
