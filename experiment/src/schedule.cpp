@@ -79,10 +79,14 @@ long count_jobs(const Experiment& e, const Folder& f, const Shard& shard, bool c
     for (int t = 0; t < e.calibration_trials; ++t)
       for (const auto& name : calibrated_controllers()) n += !f.done.count(job_key(true, u, name, t));
   if (calibration_only) return n;
+  // A table job runs when its record is missing, or when its row keeps trajectories and the
+  // trajectory is missing (run_jobs reruns the episode to write it).
   for (int r = 0; r < static_cast<int>(e.rows.size()); ++r)
     for (int t = 0; t < e.trials; ++t)
       if (owned(shard, r, t, static_cast<int>(e.rows.size())))
-        for (const auto& c : e.controllers) n += !f.done.count(job_key(false, r, c.name, t));
+        for (const auto& c : e.controllers)
+          n += !f.done.count(job_key(false, r, c.name, t)) ||
+               (e.rows[r].trajectories && !fs::exists(f.dir / trajectory_name(r, c.name, t)));
   return n;
 }
 

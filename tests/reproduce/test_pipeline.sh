@@ -287,6 +287,15 @@ set -e
 [ $rc -eq 2 ] && echo "$msg" | grep -q "two files name the experiment 'table1'" && [ ! -e "$work/twice" ] \
   || fail "one experiment given twice: exit $rc '$msg'"
 
+# 8b. Trajectories missing from a complete folder (a fresh checkout of committed results): the
+#    episodes are rerun to write them, and the progress counts exactly those reruns.
+cp -r "$work/one" "$work/notraj"
+rm "$work/notraj/table2/trajectories/r0-new-t1.csv" "$work/notraj/table2/trajectories/r0-old-t2.csv"
+"$bin" reproduce table2 --experiment "$t2" --out "$work/notraj" --no-figures 2>"$work/notraj.log"
+grep -q "(2/2 episodes this run" "$work/notraj.log" || fail "missing trajectories: '$(grep 'episodes this run' "$work/notraj.log" | tail -1)', want 2/2"
+cmp -s "$work/one/table2/trajectories/r0-new-t1.csv" "$work/notraj/table2/trajectories/r0-new-t1.csv" \
+  || fail "a rerun trajectory differs from the first run's"
+
 # 9. A quadrotor run that crashes is frozen at its first kept time below the floor (issue 19 §4):
 #    one trajectory of the oracle's Table II made to fall through z = 0 half-way, the report
 #    rewritten from the folder; check_report.py recomputes both totals (frozen, and with the
