@@ -102,6 +102,12 @@ double moments(const std::vector<Matrix>& runs, Eigen::Index n, bool roll, Bands
   return total;
 }
 
+}  // namespace
+
+bool freezes_crashes(const Experiment& e) { return e.system == "quadrotor"; }
+
+namespace {
+
 Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::string& controller) {
   Bands b;
   std::vector<Matrix> runs;
@@ -125,7 +131,7 @@ Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::strin
   b.total_variance_with_post_crash = moments(runs, n, quadrotor, nullptr);
   // A crash (quadrotor_crash_outcome: z < 0) freezes the run at the first kept time below the floor.
   const auto z = std::find(b.names.begin(), b.names.end(), "pz");
-  if (quadrotor && z != b.names.end()) {
+  if (freezes_crashes(e) && z != b.names.end()) {
     const Eigen::Index col = 1 + (z - b.names.begin());
     for (Matrix& m : runs)
       for (Eigen::Index t = 0; t < m.rows(); ++t)

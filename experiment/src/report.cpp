@@ -210,7 +210,7 @@ void write_total_variance(std::ostream& md, const Experiment& e, const Analysis&
     for (const auto& c : e.controllers)
       if (e.rows[r].trajectories && a.rows[r].bands.at(c.name).excluded)
         excluded_note += e.rows[r].label + " " + c.name + ": " + std::to_string(a.rows[r].bands.at(c.name).excluded) + "; ";
-  const bool frozen = e.system == "quadrotor";
+  const bool frozen = freezes_crashes(e);
   md << "\n### Total variance (Fig. 6)\n\nΣ over states and kept time points (every " << e.trajectory_stride
      << " steps) of the variance over trials; trials whose episode aborted (a non-finite state) are left out"
      << (excluded_note.empty() ? std::string(" (none was)") : " (" + excluded_note + ")") << ".";
@@ -240,7 +240,7 @@ void write_total_variance(std::ostream& md, const Experiment& e, const Analysis&
 void write_band_files(const fs::path& dir, const Experiment& e, const Analysis& a) {
   std::ostringstream bands_csv, tv_csv;
   bands_csv << "row,label,samples,controller,state,t,mean,lower,upper\n";
-  const bool frozen = e.system == "quadrotor";  // crashed runs frozen: both totals (issue 19 §4)
+  const bool frozen = freezes_crashes(e);  // crashed runs frozen: both totals (issue 19 §4)
   tv_csv << "row,label,samples,sigma_j,nu,controller,total_variance" << (frozen ? ",total_variance_with_post_crash" : "")
          << "\n";
   for (std::size_t r = 0; r < e.rows.size(); ++r) {
@@ -362,7 +362,7 @@ json report_summary(const Experiment& e, const Analysis& a) {
         const Bands& b = a.rows[r].bands.at(c.name);
         out["total_variance"] = b.total_variance;
         out["variance_trials"] = {{"used", b.used}, {"excluded_aborted", b.excluded}};
-        if (e.system == "quadrotor") {  // crashed runs frozen at the crash (issue 19 §4)
+        if (freezes_crashes(e)) {  // crashed runs frozen at the crash (issue 19 §4)
           out["total_variance_with_post_crash"] = b.total_variance_with_post_crash;
           out["variance_trials"]["frozen_at_crash"] = b.frozen;
         }

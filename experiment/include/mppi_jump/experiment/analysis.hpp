@@ -44,6 +44,10 @@ struct Bands {
   int used = 0, excluded = 0, frozen = 0;
 };
 
+/// Whether bands_of freezes crashed runs: the quadrotor's crash rule (z < 0); the report then
+/// gives both totals and the count of frozen runs. One predicate for the analysis and the report.
+bool freezes_crashes(const Experiment& e);
+
 /// A finding of the paper, and whether the records confirm it.
 struct Verdict {
   std::string finding;
