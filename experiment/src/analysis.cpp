@@ -4,9 +4,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/engine/statistics.hpp"
+#include "mppi_jump/mpc.hpp"
+#include "mppi_jump/noise.hpp"
+#include "mppi_jump/validation.hpp"
 #include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
+#include "mppi_jump/experiment/success_rules.hpp"
 
 namespace mppi_jump::experiment {
 
@@ -130,9 +135,10 @@ Bands bands_of(const Experiment& e, const fs::path& dir, int r, const std::strin
   const Eigen::Index n = static_cast<Eigen::Index>(b.names.size());
   b.total_variance_with_post_crash = moments(runs, n, quadrotor, nullptr);
   // A crash (quadrotor_crash_outcome: z < 0) freezes the run at the first kept time below the floor.
-  const auto z = std::find(b.names.begin(), b.names.end(), "pz");
-  if (freezes_crashes(e) && z != b.names.end()) {
-    const Eigen::Index col = 1 + (z - b.names.begin());
+  if (freezes_crashes(e)) {
+    if (n <= quadrotor_height || b.names[quadrotor_height] != "pz")
+      throw InvalidSetting("results", "the trajectories' states do not hold the quadrotor's height pz where the crash rule reads it");
+    const Eigen::Index col = 1 + quadrotor_height;  // column 0 is t
     for (Matrix& m : runs)
       for (Eigen::Index t = 0; t < m.rows(); ++t)
         if (m(t, col) < 0) {
@@ -294,25 +300,63 @@ void check_spread(const Experiment& e, Analysis& a) {
   }
 }
 
-// Fig. 1: the first trial of the row where old failed and new succeeded, else where old failed.
-Figure1Choice choose_figure1(const Experiment& e, const Records& done) {
+}  // namespace
+
+// Keyed as the episode keys the world's noise (true_system_step).
+std::vector<double> true_jump_times(const Experiment& e, int candidate, int r, int trial) {
+  const Config c = trial_config(e, e.candidates.at(static_cast<std::size_t>(candidate)), e.rows[r],
+                                controller_named(e, "old"), e.seed);
+  const std::unique_ptr<System> system = make_system(c);
+  const MpcSettings s = make_mpc_settings(c, *system, static_cast<std::uint64_t>(trial));
+  const NoiseSource world = reference::true_noise_source(*system, s.true_noise, c.dt);
+  std::vector<double> times;
+  for (int step = 0; step < s.steps; ++step)
+    if (reference::draw_step_noise(world, s.true_noise.trial, 0, static_cast<std::uint64_t>(step)).jump)
+      times.push_back(step * c.dt);
+  return times;
+}
+
+// Fig. 1 follows the paper's story (Section VI.A: old loses the balance shortly after a jump, new
+// does not) where a trial of the row tells it.
+Figure1Choice choose_figure1(const Experiment& e, const Records& done, int candidate) {
   Figure1Choice f;
   if (e.figure1_row < 0) return f;
   const int r = f.row = e.figure1_row;
-  auto success = [&](const char* name, int t) { return done.at(job_key(false, r, name, t))["success"].get<bool>(); };
+  auto record = [&](const char* name, int t) -> const json& { return done.at(job_key(false, r, name, t)); };
+  auto success = [&](const char* name, int t) { return record(name, t)["success"].get<bool>(); };
   int pick = -1;
+  for (int t = 0; t < e.trials && pick < 0; ++t) {
+    if (success("old", t) || !success("new", t)) continue;
+    const std::optional<double> lost = balance_lost_at(record("old", t)["outcome"].get<std::string>());
+    if (!lost) continue;
+    for (double s : true_jump_times(e, candidate, r, t))
+      if (s >= *lost - figure1_jump_window - 1e-9 && s <= *lost + 1e-9) {
+        pick = t;
+        f.jump_time = s;  // the last such jump wins: the one nearest the loss
+      }
+    if (pick >= 0)
+      f.why = "the first trial where new succeeded and old lost its balance within " + fmt("%.2g", figure1_jump_window) +
+              " s after a true jump (at " + fmt("%.2f", f.jump_time) + " s)";
+  }
   for (int t = 0; t < e.trials && pick < 0; ++t)
-    if (!success("old", t) && success("new", t)) pick = t, f.why = "the first trial where old failed and new succeeded";
+    if (!success("old", t) && success("new", t))
+      pick = t, f.why = "no trial where old lost its balance within " + fmt("%.2g", figure1_jump_window) +
+                        " s after a true jump and new succeeded; the first trial where old failed and new succeeded";
   for (int t = 0; t < e.trials && pick < 0; ++t)
-    if (!success("old", t)) pick = t, f.why = "the first trial where old failed";
+    if (!success("old", t))
+      pick = t, f.why = "no trial where old failed and new succeeded; the first trial where old failed";
   if (pick < 0) pick = 0, f.why = "old never failed in this row; trial 0";
   f.trial = pick;
-  f.new_outcome = done.at(job_key(false, r, "new", pick))["outcome"].get<std::string>();
-  f.old_outcome = done.at(job_key(false, r, "old", pick))["outcome"].get<std::string>();
+  f.new_outcome = record("new", pick)["outcome"].get<std::string>();
+  f.old_outcome = record("old", pick)["outcome"].get<std::string>();
   return f;
 }
 
-}  // namespace
+nlohmann::json figure1_summary(const Figure1Choice& f) {
+  json j = {{"row", f.row}, {"trial", f.trial}, {"why", f.why}};
+  if (f.jump_time >= 0) j["jump_time"] = f.jump_time;
+  return j;
+}
 
 Analysis analyze(const Experiment& e, const fs::path& dir, const Records& done) {
   Analysis a;
@@ -337,7 +381,7 @@ Analysis analyze(const Experiment& e, const fs::path& dir, const Records& done) 
     for (const auto& c : e.controllers) a.rows[r].bands[c.name] = bands_of(e, dir, static_cast<int>(r), c.name);
   }
   if (a.any_trajectories) check_spread(e, a);
-  a.figure1 = choose_figure1(e, done);
+  a.figure1 = choose_figure1(e, done, a.chosen);
   return a;
 }
 

@@ -387,7 +387,7 @@ void write_report(const Experiment& e, const fs::path& dir, const std::map<std::
   write_trials_csv(dir, e, done);
   if (a.figure1.row >= 0) {
     write_figure1_data(e, dir, a, done);
-    summary["figure1"] = {{"row", a.figure1.row}, {"trial", a.figure1.trial}, {"why", a.figure1.why}};
+    summary["figure1"] = figure1_summary(a.figure1);
     write_file_atomically((dir / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(1) << '\n'; });
   }
   write_file_atomically((dir / "report.md").string(), [&](std::ostream& out) { out << md; });

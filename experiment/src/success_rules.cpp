@@ -40,9 +40,15 @@ TaskOutcome cartpole_balance_outcome(const Matrix& states, double dt, const Bala
   return {true, text};
 }
 
+std::optional<double> balance_lost_at(const std::string& outcome) {
+  double balanced = 0, lost = 0;
+  if (std::sscanf(outcome.c_str(), "balanced at %lf s, lost at %lf s", &balanced, &lost) != 2) return std::nullopt;
+  return lost;
+}
+
 TaskOutcome quadrotor_crash_outcome(const Matrix& states, bool aborted) {
   for (Eigen::Index t = 0; t < states.cols(); ++t)
-    if (states(2, t) < 0) return {false, "crash: below the floor (z < 0) at step " + std::to_string(t)};
+    if (states(quadrotor_height, t) < 0) return {false, "crash: below the floor (z < 0) at step " + std::to_string(t)};
   if (aborted) return {false, "crash: the state left the finite numbers"};
   return {true, "no crash"};
 }

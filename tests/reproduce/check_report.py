@@ -21,6 +21,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 
 failures = []
@@ -297,17 +298,38 @@ def check_rows(d, e, summary, report, trials, K, names, by):
             close(cell["total_variance"], total_variance(runs), f"{d}: row {i} {name} total variance", 1e-10)
             K = K_all
 
-    # Fig. 1: the first trial where old failed and new succeeded.
+    # Fig. 1 (choose_figure1): the first trial where new succeeded and old lost its balance at B s
+    # with a true jump in [B - 1 s, B]; else the first where old failed and new succeeded; else the
+    # first where old failed. The world's jumps are on file for the chosen trial only (figure1_old.csv's
+    # jump column): so the chosen trial is checked against the rule it was chosen by, every trial
+    # before it against the fallbacks; the trials the first rule passed over before the chosen one
+    # (or all, when a fallback chose) are not checked for their jumps (their noise is not on file).
     if e.get("figure1_row", -1) >= 0:
         r = e["figure1_row"]
-        pick = next((t for t in range(K) if not by[(r, "old", t)]["success"] and by[(r, "new", t)]["success"]), None)
-        if pick is None:
-            pick = next((t for t in range(K) if not by[(r, "old", t)]["success"]), 0)
-        check(summary["figure1"]["trial"] == pick, f"{d}: figure 1 trial {summary['figure1']['trial']} != {pick}")
+        fig = summary["figure1"]
+        pick = fig["trial"]
+        files = {}
         for name in ("new", "old"):
             with open(os.path.join(d, f"figure1_{name}.csv"), encoding="utf-8") as f:
-                rows = list(csv.reader(f))
-            check(len(rows) == by[(r, name, pick)]["steps_executed"] + 2, f"{d}: figure1_{name}.csv length")
+                files[name] = list(csv.reader(f))
+            check(len(files[name]) == by[(r, name, pick)]["steps_executed"] + 2, f"{d}: figure1_{name}.csv length")
+        header = files["old"][0]
+        jump_times = [float(row[0]) for row in files["old"][1:] if row[header.index("jump")] == "1"]
+        lost = re.match(r"balanced at [0-9.]+ s, lost at ([0-9.]+) s", by[(r, "old", pick)]["outcome"])
+        in_window = [s for s in jump_times if lost and float(lost.group(1)) - 1.0 - 1e-9 <= s <= float(lost.group(1)) + 1e-9]
+        old_failed_new_succeeded = [t for t in range(K) if not by[(r, "old", t)]["success"] and by[(r, "new", t)]["success"]]
+        if "jump_time" in fig:
+            check(pick in old_failed_new_succeeded and lost is not None,
+                  f"{d}: figure 1 trial {pick}: the first rule needs new to succeed and old to lose its balance")
+            check(in_window and abs(fig["jump_time"] - in_window[-1]) < 1e-9,
+                  f"{d}: figure 1 trial {pick}: jump_time {fig['jump_time']} is not the last true jump in the second before the loss {in_window}")
+        else:
+            want = next(iter(old_failed_new_succeeded), None)
+            if want is None:
+                want = next((t for t in range(K) if not by[(r, "old", t)]["success"]), 0)
+            check(pick == want, f"{d}: figure 1 trial {pick} != {want} (the fallback rules)")
+            check(not in_window, f"{d}: figure 1 trial {pick} has a true jump {in_window} in the second before old's loss: "
+                                 "the first rule would have chosen it")
 
 
 def main():

@@ -522,8 +522,7 @@ TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
     const std::string md = without_build_line(report_markdown(e, a));
     const std::string want = without_build_line(read_all(folder / "report.md"));
     json summary = report_summary(e, a);
-    if (a.figure1.row >= 0)
-      summary["figure1"] = {{"row", a.figure1.row}, {"trial", a.figure1.trial}, {"why", a.figure1.why}};
+    if (a.figure1.row >= 0) summary["figure1"] = figure1_summary(a.figure1);
     if (!trajectories) {
       EXPECT_EQ(md, want);
       EXPECT_EQ(summary.dump(1) + "\n", read_all(folder / "summary.json"));

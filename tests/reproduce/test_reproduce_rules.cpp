@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,9 +12,11 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "mppi_jump/experiment/analysis.hpp"
 #include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/reproduce.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
+#include "mppi_jump/experiment/success_rules.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
@@ -414,6 +417,116 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   EXPECT_EQ(row["new"]["mcnemar_vs_old"]["c"], 1);
   EXPECT_DOUBLE_EQ(row["new"]["mcnemar_vs_old"]["p"].get<double>(), 0.625);
   fs::remove_all(dir);
+}
+
+// Fig. 1's trial rule (choose_figure1): the first trial where new succeeded and old lost its
+// balance at B s with a true jump in [B - 1 s, B]. The jump times here are the episodes' own
+// (EpisodeResult::true_jumps of old's run, the steps the world jumped at), not the rule's
+// noise-only draw, so a rule reading another trial's or another stream's jumps fails. Outcomes
+// are planted around one isolated jump s of trial a: B = s + 1 and B = s are in the window,
+// B = s + 1.02 and B = s - 0.02 are not; an earlier trial b, where old lost its balance with no
+// jump in the second before, is the fallback.
+TEST(Figure1Rule, OldLostShortlyAfterATrueJumpAndNewSucceeded) {
+  const nlohmann::json file = {
+      {"name", "figure1"}, {"system", "cartpole"}, {"settings", {{"samples", 8}, {"horizon", 4}, {"steps", 150}}},
+      {"trials", 12}, {"seed", 7}, {"figure1_row", 0},
+      {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
+      {"success", {{"rule", "cartpole_balance"}}},
+      {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.5}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
+      {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+  const Experiment e = parse_experiment(file);
+  const auto system = make_system("cartpole");
+  const Config config = trial_config(e, e.candidates[0], e.rows[0], controller_named(e, "old"), e.seed);
+  std::vector<std::vector<double>> jumps(12);
+  for (int t = 0; t < 12; ++t) {
+    const EpisodeResult ep = optimized::run_episode(*system, make_mpc_settings(config, *system, static_cast<std::uint64_t>(t)));
+    for (std::size_t i = 0; i < ep.true_jumps.size(); ++i)
+      if (ep.true_jumps[i]) jumps[static_cast<std::size_t>(t)].push_back(static_cast<double>(i) * config.dt);
+    EXPECT_EQ(true_jump_times(e, 0, 0, t), jumps[static_cast<std::size_t>(t)]) << "trial " << t;
+  }
+  // Trial b: a time B at which old may lose its balance with no jump in the second before it.
+  const auto quiet_time = [&](int t) {
+    for (double B = 1.0; B <= 2.9; B += 0.02) {
+      bool none = true;
+      for (double k : jumps[static_cast<std::size_t>(t)]) none = none && !(k >= B - 1.0 - 1e-9 && k <= B + 1e-9);
+      if (none) return B;
+    }
+    return -1.0;
+  };
+  int b = 0;
+  while (b < 11 && quiet_time(b) < 0) ++b;
+  const double quiet = quiet_time(b);
+  ASSERT_GE(quiet, 0) << "no trial with a quiet second: pick another seed";
+  // Trial a > b: a jump s with no other jump within 1.1 s of it.
+  int a = -1;
+  double s = 0;
+  for (int t = b + 1; t < 12 && a < 0; ++t)
+    for (double j : jumps[static_cast<std::size_t>(t)]) {
+      bool alone = j >= 1.1;
+      for (double k : jumps[static_cast<std::size_t>(t)]) alone = alone && (k == j || std::abs(k - j) > 1.1);
+      if (alone && a < 0) a = t, s = j;
+    }
+  ASSERT_GT(a, b) << "no isolated jump after trial " << b << ": pick another seed";
+  const auto lost = [](double B) {
+    char text[100];
+    std::snprintf(text, sizeof text, "balanced at 0.50 s, lost at %.2f s (1.60 rad from upright)", B);
+    return std::string(text);
+  };
+  const auto records = [&](double B, bool new_succeeds_in_a) {
+    std::map<std::string, nlohmann::json> done;
+    for (int t = 0; t < 12; ++t) {
+      done[job_key(false, 0, "new", t)] = {{"success", t != a || new_succeeds_in_a}, {"outcome", "balanced from 0.50 s to the end"}};
+      done[job_key(false, 0, "old", t)] = {{"success", true}, {"outcome", "balanced from 0.50 s to the end"}};
+    }
+    done[job_key(false, 0, "old", b)] = {{"success", false}, {"outcome", lost(quiet)}};
+    done[job_key(false, 0, "old", a)] = {{"success", false}, {"outcome", lost(B)}};
+    return done;
+  };
+  for (const double B : {s + 1.0, s + 0.5, s}) {
+    const Figure1Choice f = choose_figure1(e, records(B, true), 0);
+    EXPECT_EQ(f.trial, a) << "lost at " << B;
+    EXPECT_DOUBLE_EQ(f.jump_time, s) << "lost at " << B;
+    EXPECT_NE(f.why.find("after a true jump"), std::string::npos) << f.why;
+    EXPECT_EQ(figure1_summary(f)["jump_time"], s);
+  }
+  for (const double B : {s + 1.02, s - 0.02}) {  // just outside the window: the first fallback
+    const Figure1Choice f = choose_figure1(e, records(B, true), 0);
+    EXPECT_EQ(f.trial, b) << "lost at " << B;
+    EXPECT_LT(f.jump_time, 0);
+    EXPECT_NE(f.why.find("the first trial where old failed and new succeeded"), std::string::npos) << f.why;
+    EXPECT_FALSE(figure1_summary(f).contains("jump_time"));
+  }
+  {  // new failed in trial a: the story needs new to succeed
+    const Figure1Choice f = choose_figure1(e, records(s + 0.5, false), 0);
+    EXPECT_EQ(f.trial, b);
+  }
+  {  // new failed wherever old did: the last fallback, the first trial where old failed
+    auto done = records(s + 0.5, false);
+    done[job_key(false, 0, "new", b)]["success"] = false;
+    const Figure1Choice f = choose_figure1(e, done, 0);
+    EXPECT_EQ(f.trial, b);
+    EXPECT_NE(f.why.find("no trial where old failed and new succeeded"), std::string::npos) << f.why;
+  }
+  {  // old never failed: trial 0
+    std::map<std::string, nlohmann::json> done;
+    for (int t = 0; t < 12; ++t)
+      for (const char* name : {"new", "old"}) done[job_key(false, 0, name, t)] = {{"success", true}, {"outcome", "balanced"}};
+    EXPECT_EQ(choose_figure1(e, done, 0).trial, 0);
+    EXPECT_NE(choose_figure1(e, done, 0).why.find("never failed"), std::string::npos);
+  }
+}
+
+// The loss time is read back from the outcome the balance rule writes, and only from it.
+TEST(Figure1Rule, TheLossTimeIsReadFromTheBalanceRulesOutcome) {
+  std::vector<double> a(40, 0.0);
+  for (std::size_t t = 30; t < 40; ++t) a[t] = 2.0;  // balanced from the start, falls at step 30
+  const TaskOutcome o = cartpole_balance_outcome(cartpole_states(a), 0.1, rule);
+  ASSERT_FALSE(o.success);
+  ASSERT_TRUE(balance_lost_at(o.reason).has_value()) << o.reason;
+  EXPECT_NEAR(*balance_lost_at(o.reason), 3.0, 1e-12);
+  EXPECT_FALSE(balance_lost_at("never balanced").has_value());
+  EXPECT_FALSE(balance_lost_at("not balanced at the end (0.40 rad from upright in the final 1.00 s)").has_value());
+  EXPECT_FALSE(balance_lost_at("balanced from 0.50 s to the end").has_value());
 }
 
 // Found while adding fuzz/fuzz_experiment.cpp: `--trials N` with an experiment file that is

@@ -64,9 +64,14 @@ struct RowAnalysis {
   std::map<std::string, Bands> bands;     // by controller, where the row keeps trajectories
 };
 
+/// Fig. 1's window (s): old's loss of balance counts as "shortly after a true jump" when a jump of
+/// the world falls at most this long before it (choose_figure1; docs/reproduction/README.md).
+inline constexpr double figure1_jump_window = 1.0;
+
 /// Fig. 1's trial: one of the chosen row where old fails and new does not, if any.
 struct Figure1Choice {
   int row = -1, trial = 0;  // row -1: no Fig. 1
+  double jump_time = -1;    // the true jump before old's loss (s), when the first rule chose
   std::string why, new_outcome, old_outcome;
 };
 
@@ -83,6 +88,18 @@ struct Analysis {
 
 /// The analysis of a complete folder `dir` (records `done`, key -> record).
 Analysis analyze(const Experiment& e, const std::filesystem::path& dir, const std::map<std::string, nlohmann::json>& done);
+
+/// The world's jump times (s) in trial `trial` of row `r` under candidate `candidate`, drawn from
+/// its noise stream alone (no episode runs); new and old face the same world.
+std::vector<double> true_jump_times(const Experiment& e, int candidate, int r, int trial);
+
+/// Fig. 1's trial in e.figure1_row (records `done`, the chosen `candidate`): the first where new
+/// succeeded and old lost its balance at B s with a true jump in [B - figure1_jump_window, B];
+/// else the first where old failed and new succeeded; else the first where old failed; else 0.
+Figure1Choice choose_figure1(const Experiment& e, const std::map<std::string, nlohmann::json>& done, int candidate);
+
+/// summary.json's "figure1": the row, the trial, why, and the jump time when the first rule chose.
+nlohmann::json figure1_summary(const Figure1Choice& f);
 
 /// printf of one number ("%.3g"): the report's numbers, in the analysis's evidence and the files.
 std::string formatted(const char* format, double value);

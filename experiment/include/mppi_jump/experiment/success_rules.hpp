@@ -1,6 +1,8 @@
 #pragma once
 // The success rules of Section VI's tables: what the paper counts as a failure, per system.
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/quadrotor.hpp"
@@ -17,9 +19,17 @@ struct BalanceRule {
 };
 TaskOutcome cartpole_balance_outcome(const Matrix& states, double dt, const BalanceRule& rule);
 
+/// The time (s, as written: to 0.01 s) at which a cart pole trial lost its balance, read back from
+/// its outcome ("balanced at A s, lost at B s (...)"); none for any other outcome.
+std::optional<double> balance_lost_at(const std::string& outcome);
+
 /// Quadrotor (Table II): the paper's failures are crashes. A crash is the vehicle below the
 /// floor (z < 0) at any step, or a flight that left the finite numbers (an aborted episode).
 TaskOutcome quadrotor_crash_outcome(const Matrix& states, bool aborted);
+
+/// The state the crash rule reads: the quadrotor's height z ("pz"). The bands freeze a crashed
+/// run by the same index (analysis.cpp).
+inline constexpr Eigen::Index quadrotor_height = 2;
 
 /// The tolerances a trial is judged by: the table's rule (`balance`, for cartpole_balance) and
 /// the system's own task rule (its evaluate_task, which the calibrations count together with
