@@ -152,24 +152,30 @@ TEST(Experiments, EveryFileInTheRepositoryParses) {
 // readings, never the table's or the calibration's seed); controllers new, old, new-sg (baseline
 // old-sg), old-sg; Table I's rows and success rule; Table I's settings plus exactly one knob;
 // R3's calibration the shipped one, every other reading's the single fixed candidate N = 50, λ = 2.
+// Table II's files (amendment 6) the same with 20 screening trials, seeds 20181001 or 20182001 +
+// index, Table II's rows and rule, and its chosen candidate (Σ_D 0.16, 0.16, 0.16, 1; λ = 20)
+// fixed; its R3a/R3b scale that Σ_D by ¼ or 4 at every shipped λ, R3c is the tied candidate.
 TEST(ExperimentFiles, EveryMultiverseFileParses) {
-  const Experiment t1 = parse_experiment(shipped_experiment("table1"));
+  const Experiment shipped[2] = {parse_experiment(shipped_experiment("table1")), parse_experiment(shipped_experiment("table2"))};
   const std::filesystem::path dir = std::filesystem::path(MPPI_JUMP_EXPERIMENTS_DIR) / "multiverse";
-  std::map<std::string, std::uint64_t> index_of;  // reading -> index, from its first file
-  std::map<std::uint64_t, std::string> reading_of;
+  std::map<std::string, std::uint64_t> index_of;  // table-reading -> index, from its first file
+  std::map<std::string, std::string> reading_of;  // table-index -> reading
   std::map<std::string, std::set<std::string>> stages;
-  int files = 0;
+  int files[2] = {0, 0};
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
-    ++files;
-    const std::string stem = entry.path().stem().string();  // table1-<R>-<stage>
+    const std::string stem = entry.path().stem().string();  // table<1|2>-<R>-<stage>
     const auto dash = stem.rfind('-');
-    ASSERT_EQ(stem.rfind("table1-", 0), 0u) << stem;
+    ASSERT_TRUE(stem.rfind("table1-", 0) == 0 || stem.rfind("table2-", 0) == 0) << stem;
+    const int table = stem[5] - '1';
+    const Experiment& t = shipped[table];
+    ++files[table];
     ASSERT_NE(dash, std::string::npos) << stem;
     ASSERT_GT(dash, 7u) << stem;
     const std::string reading = stem.substr(7, dash - 7), stage = stem.substr(dash + 1);
+    const std::string tr = stem.substr(0, 6) + "-" + reading;
     ASSERT_TRUE(stage == "screening" || stage == "confirmation") << stem;
-    stages[reading].insert(stage);
+    stages[tr].insert(stage);
     std::ifstream in(entry.path());
     ASSERT_TRUE(in) << entry.path();
     Experiment e;
@@ -182,55 +188,80 @@ TEST(ExperimentFiles, EveryMultiverseFileParses) {
     const bool screening = stage == "screening";
     std::string lower = reading;
     for (auto& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    EXPECT_EQ(e.name, "multiverse-table1-" + lower + (screening ? "" : "-confirmation")) << stem;
-    EXPECT_EQ(e.trials, screening ? 25 : 100) << stem;
-    const std::uint64_t base = screening ? 20171001u : 20172001u;
+    EXPECT_EQ(e.name, "multiverse-" + stem.substr(0, 6) + "-" + lower + (screening ? "" : "-confirmation")) << stem;
+    // Table I: 25 screening trials, seeds 20171001/20172001 + index (amendment 1); Table II: 20,
+    // seeds 20181001/20182001 + index, R3c = 12 (amendment 6).
+    EXPECT_EQ(e.trials, screening ? (table == 0 ? 25 : 20) : 100) << stem;
+    const std::uint64_t base = table == 0 ? (screening ? 20171001u : 20172001u) : (screening ? 20181001u : 20182001u);
     ASSERT_GT(e.seed, base) << stem;
-    ASSERT_LE(e.seed, base + 11) << stem;  // the indices of amendment 1: R1 = 1 ... R8 = 11
+    ASSERT_LE(e.seed, base + (table == 0 ? 11 : 12)) << stem;
     const std::uint64_t index = e.seed - base;
-    if (index_of.count(reading)) {
-      EXPECT_EQ(index_of[reading], index) << stem << ": not the index of the reading's other file";
+    const std::string ti = stem.substr(0, 6) + "-" + std::to_string(index);
+    if (index_of.count(tr)) {
+      EXPECT_EQ(index_of[tr], index) << stem << ": not the index of the reading's other file";
     } else {
-      EXPECT_EQ(reading_of.count(index), 0u) << stem << ": index " << index << " is also " << reading_of[index] << "'s";
-      index_of[reading] = index;
-      reading_of[index] = reading;
+      EXPECT_EQ(reading_of.count(ti), 0u) << stem << ": index " << index << " is also " << reading_of[ti] << "'s";
+      index_of[tr] = index;
+      reading_of[ti] = reading;
     }
-    EXPECT_NE(e.seed, t1.seed) << stem;
+    EXPECT_NE(e.seed, t.seed) << stem;
     EXPECT_NE(e.seed, e.calibration_seed) << stem;
-    EXPECT_EQ(e.system, t1.system) << stem;
+    EXPECT_EQ(e.system, t.system) << stem;
     ASSERT_EQ(e.controllers.size(), 4u) << stem;
     const char* names[] = {"new", "old", "new-sg", "old-sg"};
     for (std::size_t k = 0; k < 4; ++k) {
       EXPECT_EQ(e.controllers[k].name, names[k]) << stem;
       EXPECT_EQ(e.controllers[k].baseline, k == 2 ? "old-sg" : "") << stem;
     }
-    ASSERT_EQ(e.rows.size(), t1.rows.size()) << stem;
+    ASSERT_EQ(e.rows.size(), t.rows.size()) << stem;
     for (std::size_t r = 0; r < e.rows.size(); ++r) {
-      EXPECT_EQ(e.rows[r].label, t1.rows[r].label) << stem;
-      EXPECT_EQ(e.rows[r].settings, t1.rows[r].settings) << stem;
+      EXPECT_EQ(e.rows[r].label, t.rows[r].label) << stem;
+      EXPECT_EQ(e.rows[r].settings, t.rows[r].settings) << stem;
     }
-    EXPECT_EQ(e.source["success"], t1.source["success"]) << stem;
+    EXPECT_EQ(e.source["success"], t.source["success"]) << stem;
     int extra = 0;
     for (const auto& [key, v] : e.settings.items()) {
-      if (t1.settings.contains(key))
-        EXPECT_EQ(v, t1.settings[key]) << stem << " " << key;
+      if (t.settings.contains(key))
+        EXPECT_EQ(v, t.settings[key]) << stem << " " << key;
       else
         extra += key != "ess_band_high";  // R8's band is one knob of two numbers
     }
-    for (const auto& [key, v] : t1.settings.items()) EXPECT_TRUE(e.settings.contains(key)) << stem << " " << key;
-    EXPECT_EQ(extra, 1) << stem << ": a reading changes one knob of Table I";
-    if (reading.rfind("R3", 0) == 0) {
-      EXPECT_EQ(e.candidates, t1.candidates) << stem;
-      EXPECT_EQ(e.calibration_seed, t1.calibration_seed) << stem;
-      EXPECT_EQ(e.calibration_trials, t1.calibration_trials) << stem;
+    for (const auto& [key, v] : t.settings.items()) EXPECT_TRUE(e.settings.contains(key)) << stem << " " << key;
+    const bool sigma_d_reading = table == 1 && reading.rfind("R3", 0) == 0;  // Table II's Σ_D is a candidate's
+    EXPECT_EQ(extra, sigma_d_reading ? 0 : 1) << stem << ": a reading changes one knob of its table";
+    // The shipped chosen candidate (Table I: N = 50, λ = 2; Table II: Σ_D 0.16, 0.16, 0.16, 1, λ = 20).
+    const nlohmann::json chosen = table == 0 ? nlohmann::json{{"horizon", 50}, {"lambda", 2.0}}
+                                             : nlohmann::json{{"lambda", 20.0}, {"sigma_d", {0.16, 0.16, 0.16, 1.0}}};
+    if (table == 0 && reading.rfind("R3", 0) == 0) {
+      EXPECT_EQ(e.candidates, t.candidates) << stem;
+      EXPECT_EQ(e.calibration_seed, t.calibration_seed) << stem;
+      EXPECT_EQ(e.calibration_trials, t.calibration_trials) << stem;
+    } else if (sigma_d_reading && reading != "R3c") {
+      // Σ_D × ¼ or × 4 of the chosen, at every λ of the shipped candidates, by the shipped rule.
+      const double f = reading == "R3a" ? 0.25 : 4.0;
+      std::set<double> lambdas;
+      for (const auto& c : t.candidates) lambdas.insert(c["lambda"].get<double>());
+      ASSERT_EQ(e.candidates.size(), lambdas.size()) << stem;
+      for (const auto& c : e.candidates) {
+        EXPECT_EQ(lambdas.count(c["lambda"].get<double>()), 1u) << stem;
+        for (std::size_t i = 0; i < 4; ++i)
+          EXPECT_DOUBLE_EQ(c["sigma_d"][i].get<double>(), f * chosen["sigma_d"][i].get<double>()) << stem;
+      }
+      EXPECT_EQ(e.calibration_seed, t.calibration_seed) << stem;
+      EXPECT_EQ(e.calibration_trials, t.calibration_trials) << stem;
+    } else if (sigma_d_reading) {  // R3c: the second calibration's tied candidate, fixed
+      ASSERT_EQ(e.candidates.size(), 1u) << stem;
+      EXPECT_EQ(e.candidates[0], t.candidates[3]) << stem;
+      EXPECT_EQ(e.calibration_trials, 1) << stem;
     } else {
       ASSERT_EQ(e.candidates.size(), 1u) << stem;
-      EXPECT_EQ(e.candidates[0], (nlohmann::json{{"horizon", 50}, {"lambda", 2.0}})) << stem;
+      EXPECT_EQ(e.candidates[0], chosen) << stem;
       EXPECT_EQ(e.calibration_trials, 1) << stem;
     }
   }
   for (const auto& [reading, s] : stages) EXPECT_EQ(s.size(), 2u) << reading << ": a screening and a confirmation file";
-  EXPECT_GE(files, 2);
+  EXPECT_EQ(files[0], 22);  // R1, R2a, R2b, R3a, R3b, R4, R5a, R5b, R6, R7, R8
+  EXPECT_EQ(files[1], 24);  // and R3c
 }
 
 std::string error_of(const nlohmann::json& j) {
