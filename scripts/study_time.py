@@ -27,6 +27,7 @@ def measure(d):
     system = manifest['experiment']['system']
     seconds = core_seconds = 0.0
     episodes = {'calibration': 0, 'table': 0}
+    keys = set()
     for line in open(os.path.join(d, 'timing.jsonl')):
         if not line.strip():
             continue
@@ -34,7 +35,8 @@ def measure(d):
         seconds += r['seconds']
         core_seconds += r['seconds'] * r['threads']
         episodes['calibration' if r['key'].startswith('c/') else 'table'] += 1
-    return system, episodes, seconds, core_seconds
+        keys.add(r['key'])
+    return system, episodes, len(keys), seconds, core_seconds
 
 
 def hours(s):
@@ -42,13 +44,17 @@ def hours(s):
 
 
 def page(root):
-    rows, total = [], [0, 0, 0.0, 0.0]
+    rows, total = [], [0, 0, 0, 0.0, 0.0]
     per_system = {}
+    fresh = 0.0  # core-seconds of one run of each folder's distinct episodes
     for d in folders(root):
-        system, ep, s, cs = measure(d)
+        system, ep, distinct, s, cs = measure(d)
         name = os.path.relpath(d, root)
-        rows.append(f'| `{name}` | {system} | {ep["calibration"]} | {ep["table"]} | {hours(s)} | {hours(cs)} |')
-        total = [total[0] + ep['calibration'], total[1] + ep['table'], total[2] + s, total[3] + cs]
+        timed = ep['calibration'] + ep['table']
+        reruns = timed - distinct
+        rows.append(f'| `{name}` | {system} | {ep["calibration"]} | {ep["table"]} | {reruns} | {hours(s)} | {hours(cs)} |')
+        total = [total[0] + ep['calibration'], total[1] + ep['table'], total[2] + reruns, total[3] + s, total[4] + cs]
+        fresh += cs * distinct / max(timed, 1)
         n, c = per_system.get(system, (0, 0.0))
         per_system[system] = (n + ep['calibration'] + ep['table'], c + cs)
     out = ['# The whole study\'s time, measured', '',
@@ -58,17 +64,19 @@ def page(root):
            'folder\'s `provenance.json` (AMD EPYC, 2 cores, AVX-512 kernels). "Core-hours" multiply each',
            'episode\'s wall time by its threads: an upper bound on what it cost, since two threads ran at',
            'less than twice one\'s speed. Folders nested in another (a first calibration, a reading) are',
-           'their own rows.', '',
-           '| folder | system | calibration episodes | table episodes | wall hours (summed) | core-hours |',
-           '|---|---|---:|---:|---:|---:|']
+           'their own rows. "Reruns" are episodes timed more than once (after an interruption, or rerun',
+           'to write trajectories that are not committed).', '',
+           '| folder | system | calibration episodes | table episodes | of them reruns | wall hours (summed) | core-hours |',
+           '|---|---|---:|---:|---:|---:|---:|']
     out += rows
-    out.append(f'| **all** | | {total[0]} | {total[1]} | {hours(total[2])} | {hours(total[3])} |')
+    out.append(f'| **all** | | {total[0]} | {total[1]} | {total[2]} | {hours(total[3])} | {hours(total[4])} |')
     out += ['', '| system | episodes | core-seconds per episode |', '|---|---:|---:|']
     for system, (n, cs) in sorted(per_system.items()):
         out.append(f'| {system} | {n} | {cs / max(n, 1):.2f} |')
     out += ['', f'On 2 cores, two one-thread processes side by side (`parallel -j2` over experiments or',
-            f'shards), the whole study as committed takes about {total[3] / 2 / 3600:.1f} h of wall clock',
-            '(core-hours / 2); on a Slurm array of n one-core tasks, about core-hours / n plus the',
+            f'shards), the whole study as committed took about {total[4] / 2 / 3600:.1f} h of wall clock',
+            f'(core-hours / 2), and one run of it without reruns would take about {fresh / 2 / 3600:.1f} h (each',
+            'folder\'s core-hours scaled by its distinct episodes over its timed ones); on a Slurm array of n one-core tasks, about core-hours / n plus the',
             'calibrations, which run once per experiment before its shards (`scripts/reproduce-slurm.sh`).', '']
     return '\n'.join(out)
 

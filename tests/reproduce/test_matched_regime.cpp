@@ -534,7 +534,8 @@ TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
     EXPECT_EQ(md.substr(0, head.size()), head);
     json expected = committed;
     for (auto& row : expected["rows"])
-      for (auto& [name, cell] : row["controllers"].items()) cell.erase("total_variance"), cell.erase("variance_trials");
+      for (auto& [name, cell] : row["controllers"].items())
+        cell.erase("total_variance"), cell.erase("total_variance_with_post_crash"), cell.erase("variance_trials");
     expected["verdicts"] = json::array();
     for (const json& v : committed["verdicts"])
       for (const Verdict& mine : a.findings)
