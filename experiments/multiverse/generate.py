@@ -59,25 +59,32 @@ FIXED_RULE = ("R0's calibrated horizon and temperature (N = 50, λ = 2, Table I'
               "trial, a formality the experiment file requires; it cannot change the choice.")
 
 
-def reading(table1, rid, index, what, settings, rechoose, stage):
+def stage_file(table, number, rid, index, what, settings, stage, amendments, screening_trials, seed_base):
+    """A reading's file but for its calibration: `table` (the shipped experiment, Table `number`)
+    with the reading's settings; seed_base + index (screening) or + 1000 + index (confirmation)."""
     screening = stage == "screening"
-    e = {
-        "name": f"multiverse-table1-{rid.lower()}" + ("" if screening else "-confirmation"),
-        "title": f"Multiverse {rid} on Table I ({stage}): {what}",
-        "notes": ("Written by experiments/multiverse/generate.py from experiments/table1.json; "
-                  "docs/reproduction/preregistration.md §2 and its amendment 1. "
-                  + ("Screening: 25 trials per row and controller, seed 20171001 + index."
+    roman = "I" * number
+    return {
+        "name": f"multiverse-table{number}-{rid.lower()}" + ("" if screening else "-confirmation"),
+        "title": f"Multiverse {rid} on Table {roman} ({stage}): {what}",
+        "notes": (f"Written by experiments/multiverse/generate.py from experiments/table{number}.json; "
+                  f"docs/reproduction/preregistration.md §2 and its {amendments}. "
+                  + (f"Screening: {screening_trials} trials per row and controller, seed {seed_base} + index."
                      if screening else
-                     "Confirmation: 100 trials per row and controller on fresh seeds, 20172001 + index.")),
-        "system": table1["system"],
-        "settings": dict(table1["settings"], **settings),
-        "trials": 25 if screening else 100,
-        "seed": (20171001 if screening else 20172001) + index,
+                     f"Confirmation: 100 trials per row and controller on fresh seeds, {seed_base + 1000} + index.")),
+        "system": table["system"],
+        "settings": dict(table["settings"], **settings),
+        "trials": screening_trials if screening else 100,
+        "seed": (seed_base if screening else seed_base + 1000) + index,
         "controllers": CONTROLLERS,
-        "success": table1["success"],
-        "rows": table1["rows"],
+        "success": table["success"],
+        "rows": [{k: v for k, v in row.items() if k != "trajectories"} for row in table["rows"]],
         "figure1_row": -1,
     }
+
+
+def reading(table1, rid, index, what, settings, rechoose, stage):
+    e = stage_file(table1, 1, rid, index, what, settings, stage, "amendment 1", 25, 20171001)
     cal = dict(table1["calibration"])
     if not rechoose:
         cal.update({"trials": 1, "candidates": [{"horizon": 50, "lambda": 2.0}], "rule": FIXED_RULE})
@@ -122,24 +129,7 @@ T2_FIXED_RULE = ("The shipped Table II's calibrated Σ_D and temperature (0.16, 
 
 
 def reading_table2(table2, rid, index, what, settings, candidates, stage):
-    screening = stage == "screening"
-    e = {
-        "name": f"multiverse-table2-{rid.lower()}" + ("" if screening else "-confirmation"),
-        "title": f"Multiverse {rid} on Table II ({stage}): {what}",
-        "notes": ("Written by experiments/multiverse/generate.py from experiments/table2.json; "
-                  "docs/reproduction/preregistration.md §2 and its amendments 1 and 6. "
-                  + ("Screening: 20 trials per row and controller, seed 20181001 + index."
-                     if screening else
-                     "Confirmation: 100 trials per row and controller on fresh seeds, 20182001 + index.")),
-        "system": table2["system"],
-        "settings": dict(table2["settings"], **settings),
-        "trials": 20 if screening else 100,
-        "seed": (20181001 if screening else 20182001) + index,
-        "controllers": CONTROLLERS,
-        "success": table2["success"],
-        "rows": [{k: v for k, v in row.items() if k != "trajectories"} for row in table2["rows"]],
-        "figure1_row": -1,
-    }
+    e = stage_file(table2, 2, rid, index, what, settings, stage, "amendments 1 and 6", 20, 20181001)
     cal = dict(table2["calibration"])
     if candidates is None:
         cal.update({"trials": 1, "candidates": [T2_CHOSEN], "rule": T2_FIXED_RULE})
