@@ -27,8 +27,14 @@ add_test(NAME reproduce.committed_reports_first_calibration
 add_test(NAME reproduce.committed_reports_matched
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
                  ${PROJECT_SOURCE_DIR}/docs/reproduction/matched)
+# Table II's multiverse screening (pre-registration amendment 6), committed reading by reading as
+# each completes: docs/reproduction/multiverse-table2/<experiment>/ (a study's --out layout).
+add_test(NAME reproduce.committed_reports_multiverse_table2
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
+                 ${PROJECT_SOURCE_DIR}/docs/reproduction/multiverse-table2)
 set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration
-                     reproduce.committed_reports_matched PROPERTIES LABELS reproduce)
+                     reproduce.committed_reports_matched reproduce.committed_reports_multiverse_table2
+                     PROPERTIES LABELS reproduce)
 
 # The multiverse (docs/reproduction/preregistration.md §2 and amendment 1): the experiment files
 # are what experiments/multiverse/generate.py writes (the C++ side, that each parses and resolves

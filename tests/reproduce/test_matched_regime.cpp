@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/report.hpp"
@@ -503,14 +504,18 @@ std::string without_build_line(const std::string& md) {
 }  // namespace
 
 // The committed reproductions (docs/reproduction/), analysed again from their committed records
-// by this build: Table I's and the matched regime's report.md and summary.json are the committed bytes (but for the build
-// line); Table II's (whose trajectories are not committed) up to its total-variance section, and
+// by this build: Table I's, the matched regime's and Table II's multiverse screening folders'
+// report.md and summary.json are the committed bytes (but for the build line); Table II's (whose trajectories are not committed) up to its total-variance section, and
 // its summary's every field but the trajectories'. A change of the defaults' output (a setting
 // written that was not, a rule read another way) fails here.
 TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
   const fs::path docs = fs::path(MPPI_JUMP_EXPERIMENTS_DIR) / ".." / "docs" / "reproduction";
-  for (const fs::path folder : {docs / "table1", docs / "table2", docs / "first-calibration" / "table2",
-                                 docs / "matched" / "table1-matched"}) {
+  std::vector<fs::path> folders = {docs / "table1", docs / "table2", docs / "first-calibration" / "table2",
+                                   docs / "matched" / "table1-matched"};
+  if (fs::exists(docs / "multiverse-table2"))  // Table II's screening, reading by reading
+    for (const auto& entry : fs::directory_iterator(docs / "multiverse-table2"))
+      if (fs::exists(entry.path() / "manifest.json")) folders.push_back(entry.path());
+  for (const fs::path& folder : folders) {
     SCOPED_TRACE(folder.string());
     const json manifest = json::parse(read_all(folder / "manifest.json"));
     const json committed = json::parse(read_all(folder / "summary.json"));
