@@ -1,8 +1,15 @@
 #!/usr/bin/env python3
-"""Builds the multiverse page (docs/reproduction/preregistration.md §2 and its amendment 1) from
-the committed results folders.
+"""Builds the multiverse pages (docs/reproduction/preregistration.md §2 and its amendment 1; Table
+II's: its amendment 6) from the committed results folders.
 
-Usage: /usr/bin/python3 scripts/multiverse.py [--check] [--page DIR] [--r0 DIR]
+Usage: /usr/bin/python3 scripts/multiverse.py [--table 1|2] [--check] [--page DIR] [--r0 DIR]
+
+--table 1 (the default) builds docs/reproduction/multiverse/ from Table I's readings; --table 2
+builds docs/reproduction/multiverse-table2/ from Table II's (generate.py's T2_READINGS), whose
+folders are a study's --out layout, DIR/<experiment name>/ (`reproduce table2 --experiment
+experiments/multiverse/table2-<R>-<stage>.json --out DIR`), with R0 the shipped Table II
+(docs/reproduction/table2). What follows describes Table I's; Table II's differs only in those
+names, its rows and seeds (amendment 6) and its candidates (Σ_D and λ).
 
 Reads, for every reading of experiments/multiverse/generate.py's READINGS and each stage,
     DIR/table1-<R>-<stage>/<experiment name>/      (`reproduce table1 --experiment
@@ -48,9 +55,53 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXPERIMENTS = ROOT / "experiments" / "multiverse"
 
 PAIRS = (("new", "old"), ("new-sg", "old-sg"))
-F1_ROWS = (2, 3)     # ν = 0.25 at the two largest Σ_J (2 and 3)
-F2_ROW = 0           # the mildest row: ν = 0.25, Σ_J = 1
-F3_HIGH, F3_LOW = 5, 4  # Σ_J = 2 at ν = 0.5 and at ν = 0.1
+# The rows of the findings are the same indices in both tables (pre-registration §2, amendment 6):
+F1_ROWS = (2, 3)     # the two largest Σ_J at ν = 0.25 (Table I: 2 and 3) or ν = 0.2 (Table II: 20 and 30)
+F2_ROW = 0           # the mildest row: ν = 0.25, Σ_J = 1 (Table I); ν = 0.2, Σ_J = 5, M = 3000 (Table II)
+F3_HIGH, F3_LOW = 5, 4  # ν = 0.5 and ν = 0.1 at Σ_J = 2 (Table I) or Σ_J = 20 (Table II)
+
+
+class Table:
+    """What differs between the two tables' pages: names, folders, seeds, the findings' rows in words."""
+
+    def __init__(self, number):
+        self.number = number
+        one = number == 1
+        self.roman = "I" if one else "II"
+        self.page = "multiverse" if one else "multiverse-table2"
+        self.r0 = f"table{number}"
+        self.screening_trials = 25 if one else 20
+        self.seed_base = 20171001 if one else 20181001
+        self.amendments = "its amendment 1" if one else "its amendments 1 and 6"
+        self.rows_word = "six" if one else "eight"
+        self.f1_rows = "ν = 0.25 (Σ_J = 2 and 3)" if one else "ν = 0.2 (Σ_J = 20 and 30)"
+        self.f2_row = "ν = 0.25, Σ_J = 1" if one else "ν = 0.2, Σ_J = 5, M = 3000"
+        self.f3_rows = "ν = 0.5 is below the rate at ν = 0.1 (Σ_J = 2)" if one else \
+            "ν = 0.5 is below the rate at ν = 0.1 (Σ_J = 20)"
+        self.f_head = (("| reading | numbers | F1: new vs old at ν=0.25, Σ_J=2 and Σ_J=3 | F2: new and old at ν=0.25, Σ_J=1 "
+                        "| F3: each controller at ν=0.5 vs ν=0.1 (Σ_J=2), Wilson 95 % |") if one else
+                       ("| reading | numbers | F1: new vs old at ν=0.2, Σ_J=20 and Σ_J=30 | F2: new and old at ν=0.2, "
+                        "Σ_J=5 (M=3000) | F3: each controller at ν=0.5 vs ν=0.1 (Σ_J=20), Wilson 95 % |"))
+
+    def readings(self, gen):
+        return gen.READINGS if self.number == 1 else gen.T2_READINGS
+
+    def experiment_file(self, rid, stage):
+        return EXPERIMENTS / f"table{self.number}-{rid}-{stage}.json"
+
+    def folder(self, page, rid, stage, name):
+        """Table I: page/table1-<R>-<stage>/<name>; Table II: page/<name> (a study's --out layout)."""
+        return page / f"table1-{rid}-{stage}" / name if self.number == 1 else page / name
+
+    def top(self, folder):
+        """The entry of the page's folder that holds a results folder."""
+        return folder.parent if self.number == 1 else folder
+
+    def link(self, folder):
+        return f"{folder.parent.name}/{folder.name}/" if self.number == 1 else f"{folder.name}/"
+
+
+T = Table(1)  # the table being built; main() sets it
 
 
 def generate_module():
@@ -118,18 +169,23 @@ def complete(folder):
 
 def readings_list(gen):
     """(id, index, what, settings) for R0 and every reading of generate.py."""
-    out = [("R0", 0, "nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the "
-                     "ESS-rule calibration's N = 50, λ = 2)", ({}, False))]
-    for rid, index, what, settings, rechoose in gen.READINGS:
-        out.append((rid, index, what, (settings, rechoose)))
+    if T.number == 1:
+        what = ("nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the "
+                "ESS-rule calibration's N = 50, λ = 2)")
+    else:
+        what = ("nothing: the shipped Table II (Algorithm 1's combined importance noise, c = 1, its calibration's "
+                "Σ_D = 0.16, 0.16, 0.16, 1.0 and λ = 20, N = 50)")
+    out = [("R0", 0, what, ({}, False))]
+    for rid, index, what, settings, choice in T.readings(gen):
+        out.append((rid, index, what, (settings, choice)))
     return out
 
 
 def folder_of(page, gen, rid, stage):
     """The results folder of a reading's stage, and its experiment file's JSON."""
-    file = EXPERIMENTS / f"table1-{rid}-{stage}.json"
+    file = T.experiment_file(rid, stage)
     experiment = read_json(file)
-    return page / f"table1-{rid}-{stage}" / experiment["name"], experiment, file
+    return T.folder(page, rid, stage, experiment["name"]), experiment, file
 
 
 def stage_record(folder, rid, stage, summary, experiment):
@@ -158,8 +214,12 @@ def stage_record(folder, rid, stage, summary, experiment):
             })
         rows.append({"index": i, "label": row["label"], "pairs": pairs})
     cand = summary["candidate"]
-    return {"reading": rid, "stage": stage, "folder": folder, "trials": K, "seed": experiment["seed"],
-            "horizon": cand["horizon"], "lambda": float(cand["lambda"]), "rows": rows}
+    rec = {"reading": rid, "stage": stage, "folder": folder, "trials": K, "seed": experiment["seed"],
+           "horizon": cand["horizon"] if "horizon" in cand else experiment["settings"]["horizon"], "lambda": float(cand["lambda"]),
+           "rows": rows}
+    if T.number == 2:
+        rec["sigma_d"] = [float(v) for v in cand["sigma_d"]]
+    return rec
 
 
 def load(page, r0):
@@ -172,8 +232,8 @@ def load(page, r0):
     for rid, _, _, _ in readings[1:]:
         for stage in ("screening", "confirmation"):
             folder, experiment, file = folder_of(page, gen, rid, stage)
-            known.add(folder.parent.name)
-            if not folder.parent.exists():
+            known.add(T.top(folder).name)
+            if not T.top(folder).exists():
                 continue
             if not complete(folder):
                 raise Stop(f"{folder}: incomplete results folder (no summary.json or report.md)")
@@ -187,7 +247,9 @@ def load(page, r0):
     if page.exists():
         for p in sorted(page.iterdir()):
             if p.is_dir() and p.name not in known:
-                raise Stop(f"{p}: not the folder of a reading's stage (table1-<R>-screening or -confirmation)")
+                raise Stop(f"{p}: not the folder of a reading's stage (" + (
+                    "table1-<R>-screening or -confirmation)" if T.number == 1 else
+                    "multiverse-table2-<r> or multiverse-table2-<r>-confirmation)"))
     return gen, readings, records
 
 
@@ -287,8 +349,6 @@ def table_line(rec, row):
     return "| " + " | ".join(cells) + " |"
 
 
-F_HEAD = ("| reading | numbers | F1: new vs old at ν=0.25, Σ_J=2 and Σ_J=3 | F2: new and old at ν=0.25, Σ_J=1 "
-          "| F3: each controller at ν=0.5 vs ν=0.1 (Σ_J=2), Wilson 95 % |")
 TABLE_HEAD = ("| row | new | old | new − old (points) [95 % CI] | new vs old: b, c, p | median ESS new / old (% of M) "
               "| new-sg | old-sg | new-sg − old-sg (points) [95 % CI] | new-sg vs old-sg: b, c, p "
               "| median ESS new-sg / old-sg (% of M) |\n"
@@ -303,7 +363,7 @@ def num(x):
 # ----------------------------------------------------------------------------------------------
 # The outputs.
 # ----------------------------------------------------------------------------------------------
-RESULTS_COLUMNS = ["reading", "stage", "trials", "seed", "horizon", "lambda", "row", "label", "controller", "baseline",
+RESULTS_COLUMNS = ["reading", "stage", "trials", "seed", "horizon", "lambda", "sigma_d", "row", "label", "controller", "baseline",
                    "successes", "baseline_successes", "rate", "baseline_rate", "wilson_lo", "wilson_hi",
                    "baseline_wilson_lo", "baseline_wilson_hi", "mcnemar_b", "mcnemar_c", "mcnemar_p",
                    "diff_pp", "diff_lo_pp", "diff_hi_pp", "ess_median_pct", "baseline_ess_median_pct"]
@@ -318,15 +378,22 @@ def ordered_records(readings, records):
                 yield records[(rid, stage)]
 
 
+def sigma_d_text(rec):
+    return " ".join(num(v) for v in rec["sigma_d"])
+
+
 def results_csv(readings, records):
+    """Table II's lines carry the run's Σ_D (space-separated, per step); Table I's have no such column."""
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(RESULTS_COLUMNS)
+    cols = RESULTS_COLUMNS if T.number == 2 else [c for c in RESULTS_COLUMNS if c != "sigma_d"]
+    w.writerow(cols)
     for rec in ordered_records(readings, records):
         K = rec["trials"]
         for row in rec["rows"]:
             for x in row["pairs"]:
-                w.writerow([rec["reading"], rec["stage"], K, rec["seed"], rec["horizon"], num(rec["lambda"]), row["index"], row["label"], x["controller"],
+                w.writerow([rec["reading"], rec["stage"], K, rec["seed"], rec["horizon"], num(rec["lambda"])]
+                           + ([sigma_d_text(rec)] if T.number == 2 else []) + [row["index"], row["label"], x["controller"],
                             x["baseline"], x["successes"], x["baseline_successes"], num(x["successes"] / K),
                             num(x["baseline_successes"] / K), num(x["wilson"][0]), num(x["wilson"][1]),
                             num(x["baseline_wilson"][0]), num(x["baseline_wilson"][1]), x["b"], x["c"], num(x["p"]),
@@ -372,10 +439,13 @@ def spec_csv(points):
 
 
 def knob_label(rid, knobs):
-    settings, rechoose = knobs
+    settings, choice = knobs
+    if T.number == 2 and choice:  # Table II: the candidates (Σ_D, λ) the reading runs
+        sd = "Σ_D = " + ", ".join(f"{v:g}" for v in choice[0]["sigma_d"])
+        return f"{rid}: {sd}; " + ("λ re-chosen" if len(choice) > 1 else f"λ = {choice[0]['lambda']:g}")
     if not settings:
         return f"{rid}: as shipped"
-    return f"{rid}: " + ", ".join(f"{k} = {v}" for k, v in settings.items()) + ("; N, λ re-chosen" if rechoose else "")
+    return f"{rid}: " + ", ".join(f"{k} = {v}" for k, v in settings.items()) + ("; N, λ re-chosen" if choice else "")
 
 
 def spec_png(readings, records, points, row_labels):
@@ -398,8 +468,8 @@ def spec_png(readings, records, points, row_labels):
         top.plot([p["rank"]], [p["diff"]], marker="o", markersize=6, linestyle="none", color="black",
                  markerfacecolor="black" if p["filled"] else "white")
     top.set_ylabel("new − old success rate\n(percentage points, Newcombe 95 % CI)")
-    top.set_title("Table I multiverse: specification curve of new − old\n"
-                  "filled: shipped (R0) or confirmation; hollow: screening (25 trials)")
+    top.set_title(f"Table {T.roman} multiverse: specification curve of new − old\n"
+                  f"filled: shipped (R0) or confirmation; hollow: screening ({T.screening_trials} trials)")
     top.grid(axis="y", color="0.9")
     rid_row = {rid: k for k, (rid, _) in enumerate(present)}
     for p in points:
@@ -411,7 +481,7 @@ def spec_png(readings, records, points, row_labels):
     bottom.set_yticks(range(nk))
     bottom.set_yticklabels(knobs, fontsize=7)
     bottom.set_ylim(nk - 0.5, -0.5)
-    bottom.set_xlabel("points, sorted by new − old (one per reading and Table I row)")
+    bottom.set_xlabel(f"points, sorted by new − old (one per reading and Table {T.roman} row)")
     bottom.grid(axis="x", color="0.93")
     bottom.set_xlim(0.5, max(xs, default=1) + 0.5)
     fig.subplots_adjust(left=0.27, right=0.98, top=0.91, bottom=0.08)
@@ -443,37 +513,57 @@ def png_comment(data):
 def readme(gen, readings, records, points):
     L = []
     add = L.append
-    add("# The multiverse of Table I: results")
+    one = T.number == 1
+    K0 = T.screening_trials
+    add(f"# The multiverse of Table {T.roman}: results")
     add("")
-    add("Written by `scripts/multiverse.py` from the results folders beside this file and from the shipped "
-        "Table I ([`../table1/`](../table1/report.md), reading R0); do not edit it by hand. Every number here is "
-        "recomputed from the per-trial records (`trials.csv`) by `tests/reproduce/check_multiverse.py` "
-        "(ctest `reproduce.multiverse_records`), and each results folder's own report by "
+    add(f"Written by `scripts/multiverse.py{'' if one else ' --table 2'}` from the results folders beside this file "
+        f"and from the shipped Table {T.roman} ([`../{T.r0}/`](../{T.r0}/report.md), reading R0); do not edit it by "
+        "hand. Every number here is recomputed from the per-trial records (`trials.csv`) by "
+        f"`tests/reproduce/check_multiverse.py{'' if one else ' --table 2'}` (ctest "
+        f"`reproduce.multiverse{'' if one else '_table2'}_records`), and each results folder's own report by "
         "`tests/reproduce/check_report.py`. The design, its seeds and its rules are "
-        "[`../preregistration.md`](../preregistration.md) §2 and its amendment 1, fixed before any multiverse trial "
-        "ran; the experiment files are [`experiments/multiverse/`](../../../experiments/multiverse/).")
+        f"[`../preregistration.md`](../preregistration.md) §2 and {T.amendments}, fixed before any "
+        f"{'multiverse' if one else 'Table II multiverse'} trial ran; the experiment files are "
+        "[`experiments/multiverse/`](../../../experiments/multiverse/).")
     add("")
     add("Machine-readable: [`results.csv`](results.csv) (every number of the tables below, one line per reading, "
-        "stage, Table I row and pair) and [`spec_curve.csv`](spec_curve.csv) (the figure's points).")
+        f"stage, Table {T.roman} row and pair) and [`spec_curve.csv`](spec_curve.csv) (the figure's points).")
     add("")
     # --- readings
     add("## The readings")
     add("")
-    add("Every reading runs Table I's six rows with the controllers new, old, new-sg (paired with its baseline "
-        "old-sg) and old-sg (R0 has new-brownian besides, not used here). Its experiment file differs from "
-        "`experiments/table1.json` in the settings its line names, in its trials, seeds and controllers, in "
-        "drawing no Figure 1, and, but for R3 (whose calibration is the shipped one), in its calibration: readings that do not re-choose N and λ keep R0's N = 50, λ = 2 (one "
-        "candidate on one trial, which cannot change the choice). **Screening**: 25 trials per row and "
-        "controller on seed 20171001 + index; **confirmation**: 100 trials on seed 20172001 + index. R0 is not "
-        "rerun: its numbers are the shipped table (100 trials, seed 20170101), which counts as confirmed "
-        "(amendment 1). The N and λ each run used are in its table's heading.")
+    if one:
+        add("Every reading runs Table I's six rows with the controllers new, old, new-sg (paired with its baseline "
+            "old-sg) and old-sg (R0 has new-brownian besides, not used here). Its experiment file differs from "
+            "`experiments/table1.json` in the settings its line names, in its trials, seeds and controllers, in "
+            "drawing no Figure 1, and, but for R3 (whose calibration is the shipped one), in its calibration: readings that do not re-choose N and λ keep R0's N = 50, λ = 2 (one "
+            "candidate on one trial, which cannot change the choice). **Screening**: 25 trials per row and "
+            "controller on seed 20171001 + index; **confirmation**: 100 trials on seed 20172001 + index. R0 is not "
+            "rerun: its numbers are the shipped table (100 trials, seed 20170101), which counts as confirmed "
+            "(amendment 1). The N and λ each run used are in its table's heading.")
+    else:
+        add("Every reading runs Table II's eight rows (the success rule: no crash) with the controllers new, old, "
+            "new-sg (paired with its baseline old-sg) and old-sg (R0 has new-brownian besides, not used here). Its "
+            "experiment file differs from `experiments/table2.json` in the settings its line names, in its trials, "
+            "seeds and controllers, in keeping no trajectories, and in its calibration: readings that do not re-choose "
+            "Σ_D and λ keep R0's Σ_D = 0.16, 0.16, 0.16, 1.0 (per step) and λ = 20, with N = 50 (one candidate on one "
+            "trial, which cannot change the choice); R3a and R3b re-choose λ among the shipped λ values (20, 40, 80, "
+            "100) by the shipped Table II rule on its calibration seed 90000003; R3c runs its one candidate. "
+            "**Screening**: 20 trials per row and controller on seed 20181001 + index; **confirmation**: 100 trials "
+            "on seed 20182001 + index. R0 is not rerun: its numbers are the shipped Table II (100 trials, seed "
+            "20170202), which counts as confirmed (amendment 1's rule, carried to Table II by amendment 6). The rows "
+            "with M = 6000 enter no finding (amendment 6); they are shown. The Σ_D and λ each run used are in its "
+            "table's heading.")
     add("")
     add("| reading | index | what changes from R0 | screening | confirmation |")
     add("|---|---|---|---|---|")
     status = {}
     for rid, index, what, _ in readings:
         if rid == "R0":
-            add(f"| R0 | – | {what} | – | shipped Table I, 100 trials, seed 20170101 (counts as confirmed) |")
+            r0rec = records[("R0", "shipped")]
+            add(f"| R0 | – | {what} | – | shipped Table {T.roman}, {r0rec['trials']} trials, seed {r0rec['seed']} "
+                "(counts as confirmed) |")
             continue
         cells = []
         for stage in ("screening", "confirmation"):
@@ -486,7 +576,8 @@ def readme(gen, readings, records, points):
     add("")
     add("The rule (pre-registration §2), applied here to the screening records: *a reading goes on to 100 trials "
         "on fresh seeds when, in any row, new and old differ by at least 10 points or the screening McNemar p < "
-        "0.1.* (At 25 trials, 10 points are 2.5 trials: a difference of 3 trials or more.)")
+        + ("0.1.* (At 25 trials, 10 points are 2.5 trials: a difference of 3 trials or more.)" if one else
+           "0.1.* (At 20 trials, 10 points are 2 trials: a difference of 2 trials or more.)"))
     add("")
     add("| reading | largest \\|new − old\\| (points, row) | smallest McNemar p (row) | singled out | confirmation |")
     add("|---|---|---|---|---|")
@@ -536,13 +627,13 @@ def readme(gen, readings, records, points):
         "of each reading the rule singled out). Implemented as written:")
     add("")
     add("- **F1** *new succeeds more often than old as Σ_J grows*: supported when new ≥ old at the two "
-        "largest-Σ_J rows at ν = 0.25 (Σ_J = 2 and 3) with McNemar p < 0.05 in favour of new in at least one; "
+        f"largest-Σ_J rows at {T.f1_rows} with McNemar p < 0.05 in favour of new in at least one; "
         "contradicted when old > new with p < 0.05 in either; otherwise inconclusive.")
     add("- **F2** *with small jump noise both succeed*: supported when new and old both succeed in at least 95 % of "
-        "the trials at the mildest row (ν = 0.25, Σ_J = 1). The pre-registration gives F2 no contradiction rule: a "
+        f"the trials at the mildest row ({T.f2_row}). The pre-registration gives F2 no contradiction rule: a "
         "reading that misses it is listed as *not supported*, not as contradicting.")
     add("- **F3** *a higher jump rate lowers both success rates*: supported when, for each of new and old, the "
-        "rate at ν = 0.5 is below the rate at ν = 0.1 (Σ_J = 2) with non-overlapping 95 % Wilson intervals; "
+        f"rate at {T.f3_rows} with non-overlapping 95 % Wilson intervals; "
         "contradicted when, for each of them, it is above with non-overlapping intervals (the reverse); "
         "otherwise inconclusive. The evidence names each controller's outcome, so a reversal in one controller "
         "alone is visible.")
@@ -557,7 +648,7 @@ def readme(gen, readings, records, points):
             f"screening only (not singled out): {ids(groups['not'])}; screening not committed yet: "
             f"{ids(groups['unscreened'])}.")
     add("")
-    add(F_HEAD)
+    add(T.f_head)
     add("|---|---|---|---|---|")
     for rid, rec in counted.items():
         v = verdicts[rid]
@@ -565,10 +656,10 @@ def readme(gen, readings, records, points):
             f"**{v['F2'][0]}**: {v['F2'][1]} | **{v['F3'][0]}**: {v['F3'][1]} |")
     add("")
     add("**What a reading that was not singled out means for the findings.** The screening rule looks only at "
-        "new − old. A reading it did not single out had, at 25 trials per row, new and old less than 10 points "
+        f"new − old. A reading it did not single out had, at {K0} trials per row, new and old less than 10 points "
         "apart in every row and no McNemar p below 0.1. It is not confirmed, so by the pre-registration it enters "
         "no finding: it neither supports nor contradicts F1, F2 or F3. That is not evidence that new and old are "
-        "equal under it: its 95 % intervals for new − old (in its table below) say which differences 25 paired "
+        f"equal under it: its 95 % intervals for new − old (in its table below) say which differences {K0} paired "
         "trials per row leave open. And the rule never looks at what F2 and F3 concern, the success levels (both at "
         "the mildest row; each controller at ν = 0.5 against ν = 0.1): a reading that was not singled out may "
         "still bear on them, but its screening numbers are shown, not counted (the orientation table below).")
@@ -585,10 +676,10 @@ def readme(gen, readings, records, points):
     add("")
     screened_only = [rid for rid in groups["not"] + groups["pending"]]
     if screened_only:
-        add("For orientation only, the same rules applied to the 25 screening trials of the readings not confirmed "
-            "(shown, counted in no finding; at 25 trials, supporting F1 or F3 takes large differences):")
+        add(f"For orientation only, the same rules applied to the {K0} screening trials of the readings not confirmed "
+            f"(shown, counted in no finding; at {K0} trials, supporting F1 or F3 takes large differences):")
         add("")
-        add(F_HEAD)
+        add(T.f_head)
         add("|---|---|---|---|---|")
         for rid in [r for r, _, _, _ in readings if r in screened_only]:
             rec = records[(rid, "screening")]
@@ -601,10 +692,10 @@ def readme(gen, readings, records, points):
     add("")
     add("![Specification curve of new − old](spec_curve.png)")
     add("")
-    add("One point per reading and Table I row: new − old in percentage points with its Newcombe 95 % interval, "
+    add(f"One point per reading and Table {T.roman} row: new − old in percentage points with its Newcombe 95 % interval, "
         "sorted by the difference. Each reading shows its confirmation where one is committed, else its screening "
-        "(R0: the shipped table). Filled: shipped or confirmation (100 trials); hollow: screening (25 trials). "
-        "Beneath, each column marks the point's reading (what it changes) and its Table I row. The numbers are "
+        f"(R0: the shipped table). Filled: shipped or confirmation (100 trials); hollow: screening ({K0} trials). "
+        f"Beneath, each column marks the point's reading (what it changes) and its Table {T.roman} row. The numbers are "
         f"[`spec_curve.csv`](spec_curve.csv). Points: {len(points)}; of them below zero (old ahead): "
         f"{sum(p['diff'] < 0 for p in points)}, at zero: {sum(p['diff'] == 0 for p in points)}, above zero: "
         f"{sum(p['diff'] > 0 for p in points)}; intervals wholly below zero: {sum(p['hi'] < 0 for p in points)}, "
@@ -621,15 +712,16 @@ def readme(gen, readings, records, points):
     add("")
     for rec in ordered_records(readings, records):
         rid, stage = rec["reading"], rec["stage"]
-        rel = "../table1/" if rid == "R0" else f"{rec['folder'].parent.name}/{rec['folder'].name}/"
+        rel = f"../{T.r0}/" if rid == "R0" else T.link(rec["folder"])
         if stage == "shipped":
-            label = "shipped Table I, counts as confirmed"
+            label = f"shipped Table {T.roman}, counts as confirmed"
         elif stage == "screening":
             label = status[rid]
         else:
             label = "used in the findings" if rid in groups["confirmed"] else "not used in the findings"
+        sd = "" if one else "Σ_D = " + ", ".join(f"{v:g}" for v in rec["sigma_d"]) + ", "
         add(f"### {rid}: {stage}, {rec['trials']} trials, seed {rec['seed']}, N = {rec['horizon']}, "
-            f"λ = {rec['lambda']:g} — {label}")
+            f"{sd}λ = {rec['lambda']:g} — {label}")
         add("")
         add(f"Records: [`{rel}`]({rel}report.md).")
         add("")
@@ -669,12 +761,15 @@ def build(page, r0):
 
 
 def main(argv):
+    global T
     check = "--check" in argv
-    page = ROOT / "docs" / "reproduction" / "multiverse"
-    r0 = ROOT / "docs" / "reproduction" / "table1"
     args = [a for a in argv if a != "--check"]
+    page = r0 = None
     while args:
-        if args[0] in ("--page", "--r0") and len(args) > 1:
+        if args[0] == "--table" and len(args) > 1 and args[1] in ("1", "2"):
+            T = Table(int(args[1]))
+            args = args[2:]
+        elif args[0] in ("--page", "--r0") and len(args) > 1:
             if args[0] == "--page":
                 page = pathlib.Path(args[1]).resolve()
             else:
@@ -683,6 +778,8 @@ def main(argv):
         else:
             print(__doc__.split("\n\n")[1], file=sys.stderr)
             return 2
+    page = page or ROOT / "docs" / "reproduction" / T.page
+    r0 = r0 or ROOT / "docs" / "reproduction" / T.r0
     try:
         outputs = build(page, r0)
     except Stop as e:

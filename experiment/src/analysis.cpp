@@ -12,6 +12,7 @@
 #include "mppi_jump/experiment/records.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
 #include "mppi_jump/experiment/success_rules.hpp"
+#include "mppi_jump/experiment/trial.hpp"
 
 namespace mppi_jump::experiment {
 
@@ -302,11 +303,12 @@ void check_spread(const Experiment& e, Analysis& a) {
 
 }  // namespace
 
-// Keyed as the episode keys the world's noise (true_system_step).
+// Keyed as the episode keys the world's noise (true_system_step); the system is the trial's own
+// (trial_system), so nothing here can drift from what run_trial builds.
 std::vector<double> true_jump_times(const Experiment& e, int candidate, int r, int trial) {
   const Config c = trial_config(e, e.candidates.at(static_cast<std::size_t>(candidate)), e.rows[r],
                                 controller_named(e, "old"), e.seed);
-  const std::unique_ptr<System> system = make_system(c);
+  const std::unique_ptr<System> system = trial_system(e, candidate, c);
   const MpcSettings s = make_mpc_settings(c, *system, static_cast<std::uint64_t>(trial));
   const NoiseSource world = reference::true_noise_source(*system, s.true_noise, c.dt);
   std::vector<double> times;

@@ -2,10 +2,14 @@
 """Recomputes every number of the multiverse page (docs/reproduction/multiverse/) from the
 per-trial records.
 
-Usage: check_multiverse.py [--page DIR] [--r0 DIR]     check the page (default: the committed one)
-       check_multiverse.py --planted [--page DIR] [--r0 DIR]
+Usage: check_multiverse.py [--table 1|2] [--page DIR] [--r0 DIR]
+                                                       check the page (default: the committed one)
+       check_multiverse.py [--table 1|2] --planted [--page DIR] [--r0 DIR]
                                                        plant three faults in copies and require
                                                        each to be caught (and the clean copy to pass)
+
+--table 2 checks Table II's page (docs/reproduction/multiverse-table2/, R0 docs/reproduction/table2,
+the readings of generate.py's T2_READINGS, folders DIR/<experiment name>/, seeds of amendment 6).
 
 Independent of scripts/multiverse.py (it imports nothing of it): from each results folder's
 trials.csv (R0: docs/reproduction/table1), trial by trial, it counts the successes, the
@@ -41,11 +45,21 @@ import check_report  # noqa: E402  (Wilson, McNemar, quantile, check_experiment)
 TOL = 1e-9  # relative (numbers from summary.json, the engine's, against this file's)
 
 
+TABLE = 1  # the table whose page is checked (main() sets it)
+
+
 def generate_readings():
     spec = importlib.util.spec_from_file_location("multiverse_generate", ROOT / "experiments" / "multiverse" / "generate.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return mod.READINGS
+    return mod.READINGS if TABLE == 1 else mod.T2_READINGS
+
+
+def stage_folder(page, rid, stage, name):
+    """(the results folder, the page's entry that holds it): Table I nests it in table1-<R>-<stage>/."""
+    if TABLE == 1:
+        return page / f"table1-{rid}-{stage}" / name, page / f"table1-{rid}-{stage}"
+    return page / name, page / name
 
 
 # --- Newcombe (1998), method 10, written again from the paper's definitions ---------------------
@@ -113,11 +127,13 @@ def read_trials_csv(folder, K):
 
 
 def chosen(folder, e):
-    """(N, λ) of the calibration candidate the folder's run chose (summary.json's index, which
-    check_report.py recomputes from calibration.jsonl; for R0, reproduce.committed_reports)."""
+    """(N, λ, Σ_D or None) of the calibration candidate the folder's run chose (summary.json's
+    index, which check_report.py recomputes from calibration.jsonl; for R0,
+    reproduce.committed_reports). Table II's candidates carry Σ_D and λ; N is the settings'."""
     k = json.load(open(folder / "summary.json", encoding="utf-8"))["chosen_candidate"]
     c = e["calibration"]["candidates"][k]
-    return c["horizon"], float(c["lambda"])
+    sd = [float(v) for v in c["sigma_d"]] if "sigma_d" in c else None
+    return (c["horizon"] if "horizon" in c else e["settings"]["horizon"]), float(c["lambda"]), sd
 
 
 def recompute(folder, K, nrows):
@@ -197,7 +213,7 @@ def run(page, r0):
     check_newcombe(fail)
     readings = generate_readings()
     order = ["R0"] + [r[0] for r in readings]
-    t1 = json.load(open(ROOT / "experiments" / "table1.json", encoding="utf-8"))
+    t1 = json.load(open(ROOT / "experiments" / f"table{TABLE}.json", encoding="utf-8"))
     nrows = len(t1["rows"])
     stages = {}  # (reading, stage) -> (folder, K, seed, rows)
     try:
@@ -209,10 +225,10 @@ def run(page, r0):
     check_report.WITHOUT_TRAJECTORIES = True
     for rid, index, _, _, _ in readings:
         for stage in ("screening", "confirmation"):
-            file = ROOT / "experiments" / "multiverse" / f"table1-{rid}-{stage}.json"
+            file = ROOT / "experiments" / "multiverse" / f"table{TABLE}-{rid}-{stage}.json"
             e = json.load(open(file, encoding="utf-8"))
-            folder = page / f"table1-{rid}-{stage}" / e["name"]
-            if not folder.parent.exists():
+            folder, entry = stage_folder(page, rid, stage, e["name"])
+            if not entry.exists():
                 continue
             if not (folder / "report.md").exists():
                 fail(f"{folder}: no report.md")
@@ -220,7 +236,10 @@ def run(page, r0):
             before = len(check_report.failures)
             check_report.check_experiment(str(folder))
             failures.extend(f"check_report: {x}" for x in check_report.failures[before:])
-            expected_seed = (20171001 if stage == "screening" else 20172001) + index
+            base = 20171001 if TABLE == 1 else 20181001
+            expected_seed = (base if stage == "screening" else base + 1000) + index
+            if e["trials"] != ((25 if TABLE == 1 else 20) if stage == "screening" else 100):
+                fail(f"{file}: {e['trials']} trials, not the pre-registered number")
             if e["seed"] != expected_seed:
                 fail(f"{file}: seed {e['seed']} != {expected_seed}")
             try:
@@ -235,11 +254,12 @@ def run(page, r0):
         for stage in ("shipped", "screening", "confirmation"):
             if (rid, stage) not in stages:
                 continue
-            _, K, seed, rows, (N, lam) = stages[(rid, stage)]
+            _, K, seed, rows, (N, lam, sd) = stages[(rid, stage)]
             for r in rows:
                 for x in r["pairs"]:
                     expected.append({"reading": rid, "stage": stage, "trials": K, "seed": seed, "horizon": N,
-                                     "lambda": lam, "row": r["i"],
+                                     "lambda": lam, **({"sigma_d": " ".join(repr(v) for v in sd)} if TABLE == 2 else {}),
+                                     "row": r["i"],
                                      "label": r["label"], "controller": x["first"], "baseline": x["second"],
                                      "successes": x["s1"], "baseline_successes": x["s2"], "rate": x["s1"] / K,
                                      "baseline_rate": x["s2"] / K, "wilson_lo": x["w1"][0], "wilson_hi": x["w1"][1],
@@ -250,9 +270,14 @@ def run(page, r0):
     compare_csv(page / "results.csv", expected, fail)
 
     # The readings' table.
-    lines = ["| R0 | – | nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the ESS-rule "
-             f"calibration's N = 50, λ = 2) | – | shipped Table I, {t1['trials']} trials, seed {t1['seed']} (counts as "
-             "confirmed) |"]
+    if TABLE == 1:
+        lines = ["| R0 | – | nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the ESS-rule "
+                 f"calibration's N = 50, λ = 2) | – | shipped Table I, {t1['trials']} trials, seed {t1['seed']} (counts as "
+                 "confirmed) |"]
+    else:
+        lines = ["| R0 | – | nothing: the shipped Table II (Algorithm 1's combined importance noise, c = 1, its "
+                 "calibration's Σ_D = 0.16, 0.16, 0.16, 1.0 and λ = 20, N = 50) | – | shipped Table II, "
+                 f"{t1['trials']} trials, seed {t1['seed']} (counts as confirmed) |"]
     for rid, index, what, _, _ in readings:
         cells = [f"{stages[(rid, st)][1]} trials, seed {stages[(rid, st)][2]}" if (rid, st) in stages else "not committed yet"
                  for st in ("screening", "confirmation")]
@@ -353,14 +378,15 @@ def run(page, r0):
         for st in ("shipped", "screening", "confirmation"):
             if (rid, st) not in stages:
                 continue
-            _, K, seed, rows, (N, lam) = stages[(rid, st)]
+            _, K, seed, rows, (N, lam, sd) = stages[(rid, st)]
             if st == "shipped":
-                what = "shipped Table I, counts as confirmed"
+                what = f"shipped Table {'I' * TABLE}, counts as confirmed"
             elif st == "screening":
                 what = status[rid]
             else:
                 what = "used in the findings" if rid in confirmed else "not used in the findings"
-            heading = f"### {rid}: {st}, {K} trials, seed {seed}, N = {N}, λ = {lam:g} — {what}"
+            sd_text = "" if sd is None else "Σ_D = " + ", ".join(f"{v:g}" for v in sd) + ", "
+            heading = f"### {rid}: {st}, {K} trials, seed {seed}, N = {N}, {sd_text}λ = {lam:g} — {what}"
             lines.append(heading)
             blocks[heading] = []
             for r in rows:
@@ -443,8 +469,8 @@ def planted(page, r0):
         return p, q
 
     def page_check(p, q):
-        return subprocess.run([sys.executable, str(script), "--check", "--page", str(p), "--r0", str(q)],
-                              capture_output=True, text=True).returncode
+        return subprocess.run([sys.executable, str(script), "--table", str(TABLE), "--check", "--page", str(p),
+                               "--r0", str(q)], capture_output=True, text=True).returncode
 
     with tempfile.TemporaryDirectory() as d:
         tmp = pathlib.Path(d)
@@ -466,7 +492,7 @@ def planted(page, r0):
         ok &= bool(f) and rc == 1
         # 2. One trial's success in trials.csv (a multiverse folder's if there is one, else R0's).
         p, q = fresh(tmp / "trial")
-        folders = sorted(x.parent for x in p.glob("*/*/trials.csv")) or [q]
+        folders = sorted(x.parent for x in p.glob("*/*/trials.csv" if TABLE == 1 else "*/trials.csv")) or [q]
         target = folders[0] / "trials.csv"
         rows = list(csv.reader(open(target, encoding="utf-8", newline="")))
         head = rows[0]
@@ -502,13 +528,15 @@ def write_csv(path, rows):
 
 
 def main(argv):
-    page = ROOT / "docs" / "reproduction" / "multiverse"
-    r0 = ROOT / "docs" / "reproduction" / "table1"
+    global TABLE
+    page = r0 = None
     plant = False
     args = list(argv)
     while args:
         if args[0] == "--planted":
             plant, args = True, args[1:]
+        elif args[0] == "--table" and len(args) > 1 and args[1] in ("1", "2"):
+            TABLE, args = int(args[1]), args[2:]
         elif args[0] in ("--page", "--r0") and len(args) > 1:
             if args[0] == "--page":
                 page = pathlib.Path(args[1]).resolve()
@@ -517,12 +545,14 @@ def main(argv):
             args = args[2:]
         else:
             sys.exit(__doc__.split("\n\n")[1])
+    page = page or ROOT / "docs" / "reproduction" / ("multiverse" if TABLE == 1 else "multiverse-table2")
+    r0 = r0 or ROOT / "docs" / "reproduction" / f"table{TABLE}"
     if plant:
         return planted(page, r0)
     failures = run(page, r0)
     for f in failures:
         print("FAIL:", f)
-    n = sum(1 for _ in page.glob("*/*/report.md")) if page.exists() else 0
+    n = sum(1 for _ in page.glob("*/*/report.md" if TABLE == 1 else "*/report.md")) if page.exists() else 0
     print(f"check_multiverse: R0 and {n} multiverse folder(s), {len(failures)} failure(s)")
     return 1 if failures else 0
 
