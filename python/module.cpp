@@ -168,6 +168,7 @@ py::dict episode_dict(const engine::Config& config, const System& system, std::u
   out["min_effective_sample_size"] = e.min_effective_sample_size;
   out["median_effective_sample_size"] = summary.median_effective_sample_size;
   out["effective_sample_sizes"] = py::cast(e.effective_sample_sizes);
+  out["temperatures"] = py::cast(e.temperatures);  // R8's λ' per iteration; empty at a fixed λ
   return out;
 }
 

@@ -252,7 +252,7 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
   const Eigen::Index t = c.next_step;
   nlohmann::json sizes = nlohmann::json::array();
   for (double v : e.effective_sample_sizes) sizes.push_back(finite_or_text(v));
-  return {{"format", kCheckpointFormat},
+  nlohmann::json out = {{"format", kCheckpointFormat},
           {"settings", settings},
           {"next_step", c.next_step},
           {"controls", columns_json(c.controls, c.controls.cols())},
@@ -265,6 +265,13 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
           {"nonfinite_samples", e.nonfinite_samples},
           {"min_effective_sample_size", finite_or_text(e.min_effective_sample_size)},
           {"effective_sample_sizes", sizes}};
+  // R8's adapted temperatures, only where an ESS band made them (other checkpoints keep their bytes).
+  if (!e.temperatures.empty()) {
+    nlohmann::json temperatures = nlohmann::json::array();
+    for (double v : e.temperatures) temperatures.push_back(finite_or_text(v));
+    out["temperatures"] = temperatures;
+  }
+  return out;
 }
 
 // A file to resume from (checkpoint, results): this version's format and the same settings, or
@@ -333,6 +340,16 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::
     const auto x = number_or_text(v);
     if (!x) throw corrupted("'effective_sample_sizes' must hold numbers");
     e.effective_sample_sizes.push_back(*x);
+  }
+  if (j.contains("temperatures")) {  // R8 (an ESS band): one λ' per iteration, as many as the ESS
+    const auto& temperatures = j["temperatures"];
+    if (!temperatures.is_array() || temperatures.size() != expected)
+      throw corrupted("'temperatures' must have next_step x iterations = " + std::to_string(expected) + " entries");
+    for (const auto& v : temperatures) {
+      const auto x = number_or_text(v);
+      if (!x || !(*x > 0)) throw corrupted("'temperatures' must hold positive numbers");
+      e.temperatures.push_back(*x);
+    }
   }
   return c;
 }

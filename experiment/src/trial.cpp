@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "mppi_jump/engine/operations.hpp"
+#include "mppi_jump/engine/statistics.hpp"
 
 namespace mppi_jump::experiment {
 
@@ -47,6 +48,13 @@ Trial run_trial(const Experiment& e, int candidate, const ExperimentRow& row, co
               {"samples", c.samples},
               {"aborted", ep.aborted},
               {"final_state", summary.final_state}};
+  // R8 (an ESS band, errata E21): the temperatures the weights were adapted to, over the episode's
+  // iterations; absent at the paper's fixed λ, so that every other record keeps its bytes.
+  if (!ep.temperatures.empty()) {
+    t.record["temperature_p10"] = quantile(ep.temperatures, 0.1);
+    t.record["temperature_median"] = median(ep.temperatures);
+    t.record["temperature_p90"] = quantile(ep.temperatures, 0.9);
+  }
   return t;
 }
 

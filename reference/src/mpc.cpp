@@ -153,6 +153,7 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
   e.states.col(0) = x;
   e.min_effective_sample_size = sampler_settings.samples;
   e.effective_sample_sizes.reserve(static_cast<std::size_t>(T) * settings.iterations_per_step);
+  const bool adapted = sampler_settings.ess_band.active();  // R8: λ' is recorded per iteration
   const Matrix R = control_cost_matrix(
       importance_metric(system.noise_channels(x).control, sampler.sigma_d_inverse).metric,
       sampler_settings.lambda);
@@ -165,7 +166,8 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
         r.true_marks.cols() != T || static_cast<int>(r.true_jumps.size()) != T ||
         resume->controls.rows() != m || resume->controls.cols() != sampler_settings.horizon ||
         r.effective_sample_sizes.size() !=
-            static_cast<std::size_t>(resume->next_step) * static_cast<std::size_t>(settings.iterations_per_step))
+            static_cast<std::size_t>(resume->next_step) * static_cast<std::size_t>(settings.iterations_per_step) ||
+        r.temperatures.size() != (adapted ? r.effective_sample_sizes.size() : 0))
       throw InvalidSetting("checkpoint", "does not fit these settings (steps, horizon or system)");
     e = r;
     U = resume->controls;
@@ -183,6 +185,7 @@ EpisodeResult run_episode_with(const IterationFunction& iterate, const System& s
         e.min_effective_sample_size =
             std::min(e.min_effective_sample_size, r.weights.diagnostics.effective_sample_size);
         e.effective_sample_sizes.push_back(r.weights.diagnostics.effective_sample_size);
+        if (adapted) e.temperatures.push_back(r.weights.diagnostics.temperature);
       } catch (const NumericalError& error) {
         e.aborted = true;
         e.abort_reason = "step " + std::to_string(t) + ": " + error.what();

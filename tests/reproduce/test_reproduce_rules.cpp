@@ -2,6 +2,7 @@
 // the per-trial seeds, the checks of an experiment file and of the records read back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "mppi_jump/experiment/reproduce.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
 #include "mppi_jump/experiment/success_rules.hpp"
+#include "mppi_jump/experiment/trial.hpp"
 #include "mppi_jump/optimized/mpc.hpp"
 #include "mppi_jump/validation.hpp"
 
@@ -448,6 +450,44 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   EXPECT_EQ(row["new"]["mcnemar_vs_old"]["c"], 1);
   EXPECT_DOUBLE_EQ(row["new"]["mcnemar_vs_old"]["p"].get<double>(), 0.625);
   fs::remove_all(dir);
+}
+
+// R8's records (errata E21): with an ESS band, a trial's record holds the 10th, 50th and 90th
+// percentiles of the temperatures its weights were adapted to (one per iteration, the episode's
+// own EpisodeResult::temperatures); at the paper's fixed λ the record has no such field, so
+// every other record keeps its bytes.
+TEST(TrialRecord, TheAdaptedTemperaturesAreRecordedOnlyWithAnEssBand) {
+  nlohmann::json experiment = {
+      {"name", "band"}, {"system", "quadrotor"}, {"settings", {{"samples", 40}, {"horizon", 4}, {"steps", 6}}},
+      {"trials", 1}, {"seed", 5},
+      {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
+      {"success", {{"rule", "quadrotor_crash"}}},
+      {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.2}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
+      {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+  const Experiment fixed = parse_experiment(experiment);
+  for (const auto& controller : fixed.controllers) {
+    const Trial t = run_trial(fixed, 0, fixed.rows[0], controller, 0, fixed.seed);
+    EXPECT_TRUE(t.episode.temperatures.empty()) << controller.name;
+    for (const char* key : {"temperature_p10", "temperature_median", "temperature_p90"})
+      EXPECT_FALSE(t.record.contains(key)) << controller.name << " " << key;
+  }
+  experiment["settings"]["ess_band_low"] = 0.05;
+  experiment["settings"]["ess_band_high"] = 0.2;
+  const Experiment banded = parse_experiment(experiment);
+  for (const auto& controller : banded.controllers) {
+    const Trial t = run_trial(banded, 0, banded.rows[0], controller, 0, banded.seed);
+    ASSERT_EQ(t.episode.temperatures.size(), t.episode.effective_sample_sizes.size()) << controller.name;
+    ASSERT_FALSE(t.episode.temperatures.empty()) << controller.name;
+    std::vector<double> sorted = t.episode.temperatures;
+    std::sort(sorted.begin(), sorted.end());
+    const double med = sorted.size() % 2 ? sorted[sorted.size() / 2]
+                                         : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+    EXPECT_DOUBLE_EQ(t.record.at("temperature_median").get<double>(), med) << controller.name;
+    EXPECT_LE(t.record.at("temperature_p10").get<double>(), t.record.at("temperature_median").get<double>());
+    EXPECT_LE(t.record.at("temperature_median").get<double>(), t.record.at("temperature_p90").get<double>());
+    EXPECT_GE(t.record.at("temperature_p10").get<double>(), sorted.front());
+    EXPECT_LE(t.record.at("temperature_p90").get<double>(), sorted.back());
+  }
 }
 
 // Fig. 1's trial rule (choose_figure1): the first trial where new succeeded and old lost its

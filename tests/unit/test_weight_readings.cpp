@@ -11,8 +11,10 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <optional>
 
 #include "mppi_jump/cartpole.hpp"
+#include "mppi_jump/engine/files.hpp"
 #include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/engine/settings.hpp"
 #include "mppi_jump/rollout.hpp"
@@ -372,6 +374,66 @@ TEST(AdaptedTemperature, EveryIterationOfAnEpisodeHasItsEssInTheBand) {
     for (double ess : f.effective_sample_sizes) outside += ess < 10.0 || ess > 40.0;
     EXPECT_GT(outside, 0) << law << ": at λ fixed the ESS never left the band, so the test shows nothing";
   }
+}
+
+TEST(AdaptedTemperature, EachIterationsTemperatureIsRecordedAndSurvivesACheckpoint) {
+  // R8's records name the λ' the weights used (EpisodeResult::temperatures, one per iteration),
+  // the same bits in every implementation, kept through a checkpoint's JSON and a resume; at the
+  // paper's fixed λ nothing is recorded and the checkpoint has no such field (its bytes unchanged).
+  const CartPole system;
+  engine::Config c = short_cartpole(200, 15, 30, 5.0);
+  c.ess_band_low = 0.05, c.ess_band_high = 0.2;
+  const MpcSettings banded = engine::make_mpc_settings(c, system, 3);
+  const int iterations = banded.iterations_per_step;
+  std::optional<EpisodeCheckpoint> at7;
+  const CheckpointCallback keep = [&](const EpisodeCheckpoint& cp) {
+    if (cp.next_step == 7) at7 = cp;
+  };
+  const EpisodeResult full = engine::implementations().front().run_episode(system, banded, {}, nullptr, keep);
+  ASSERT_EQ(full.temperatures.size(), full.effective_sample_sizes.size());
+  ASSERT_EQ(full.temperatures.size(), static_cast<std::size_t>(15 * iterations));
+  int moved = 0;
+  for (double l : full.temperatures) {
+    EXPECT_GT(l, 0.0);
+    moved += l != banded.sampler.lambda;
+  }
+  EXPECT_GT(moved, 0) << "no iteration left λ: the record cannot tell an adapted run from a fixed one";
+  for (const engine::Implementation& impl : engine::implementations())
+    EXPECT_EQ(impl.run_episode(system, banded, {}, nullptr, {}).temperatures, full.temperatures) << impl.name;
+
+  ASSERT_TRUE(at7.has_value());
+  const nlohmann::json j = engine::checkpoint_to_json(*at7, nlohmann::json::object());
+  ASSERT_TRUE(j.contains("temperatures"));
+  const EpisodeCheckpoint back = engine::checkpoint_from_json(j, nlohmann::json::object(), system, 15,
+                                                              banded.sampler.horizon, iterations, "cp.json");
+  EXPECT_EQ(back.so_far.temperatures, at7->so_far.temperatures);
+  for (const engine::Implementation& impl : engine::implementations()) {
+    const EpisodeResult resumed = impl.run_episode(system, banded, {}, &back, {});
+    EXPECT_EQ(resumed.temperatures, full.temperatures) << impl.name;
+    EXPECT_TRUE(same_bits(resumed.controls, full.controls)) << impl.name;
+  }
+  nlohmann::json short_one = j;
+  short_one["temperatures"].erase(short_one["temperatures"].size() - 1);
+  EXPECT_EQ(field_of([&] {
+              (void)engine::checkpoint_from_json(short_one, nlohmann::json::object(), system, 15,
+                                                 banded.sampler.horizon, iterations, "cp.json");
+            }),
+            "checkpoint");
+  EpisodeCheckpoint dropped = back;  // a banded episode resumed without its temperatures
+  dropped.so_far.temperatures.clear();
+  EXPECT_EQ(field_of([&] { (void)engine::implementations().front().run_episode(system, banded, {}, &dropped, {}); }),
+            "checkpoint");
+
+  c.ess_band_low = 0.0, c.ess_band_high = 0.0;
+  const MpcSettings fixed = engine::make_mpc_settings(c, system, 3);
+  std::optional<EpisodeCheckpoint> fixed7;
+  const EpisodeResult plain = engine::implementations().front().run_episode(
+      system, fixed, {}, nullptr, [&](const EpisodeCheckpoint& cp) {
+        if (cp.next_step == 7) fixed7 = cp;
+      });
+  EXPECT_TRUE(plain.temperatures.empty());
+  ASSERT_TRUE(fixed7.has_value());
+  EXPECT_FALSE(engine::checkpoint_to_json(*fixed7, nlohmann::json::object()).contains("temperatures"));
 }
 
 TEST(AdaptedTemperature, BadBandsAreRejectedNamingTheField) {

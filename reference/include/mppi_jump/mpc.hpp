@@ -58,6 +58,9 @@ struct EpisodeResult {
   long long nonfinite_samples = 0;  ///< summed over the episode (reported)
   double min_effective_sample_size = 0;
   std::vector<double> effective_sample_sizes;  ///< 1/Σw² of every iteration, in order
+  /// R8 only (an ESS band active, errata E21): the weights' adapted temperature λ' of every
+  /// iteration, in order; empty otherwise (every iteration's is then the configured λ).
+  std::vector<double> temperatures;
   TaskOutcome outcome;
   bool aborted = false;     ///< the true state became non-finite
   std::string abort_reason;
