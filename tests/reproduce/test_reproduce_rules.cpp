@@ -30,6 +30,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// A tiny quadrotor experiment: new and old on one row (ν = 0.2), `trials` trials of 6 steps.
+nlohmann::json tiny_quadrotor_experiment(const std::string& name, int samples, int trials) {
+  return {{"name", name}, {"system", "quadrotor"}, {"settings", {{"samples", samples}, {"horizon", 4}, {"steps", 6}}},
+          {"trials", trials}, {"seed", 5},
+          {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
+          {"success", {{"rule", "quadrotor_crash"}}},
+          {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.2}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
+          {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+}
+
 // A cart-pole state history whose angle from upright is `a(t)` (θ = π + a).
 Matrix cartpole_states(const std::vector<double>& angle_from_upright) {
   Matrix x = Matrix::Zero(4, static_cast<Eigen::Index>(angle_from_upright.size()));
@@ -385,13 +395,7 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
   const fs::path dir = fs::temp_directory_path() / ("mppi_jump_pairing_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const nlohmann::json experiment = {
-      {"name", "pairing"}, {"system", "quadrotor"}, {"settings", {{"samples", 8}, {"horizon", 4}, {"steps", 6}}},
-      {"trials", 4}, {"seed", 5},
-      {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
-      {"success", {{"rule", "quadrotor_crash"}}},
-      {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.2}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
-      {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+  const nlohmann::json experiment = tiny_quadrotor_experiment("pairing", 8, 4);
   std::ofstream(dir / "experiment.json") << experiment.dump();
   ReproduceOptions o;
   o.targets = {"table2"};
@@ -457,13 +461,7 @@ TEST(ReproduceReport, TrialsAreTheirOwnAndPairedByIndex) {
 // own EpisodeResult::temperatures); at the paper's fixed λ the record has no such field, so
 // every other record keeps its bytes.
 TEST(TrialRecord, TheAdaptedTemperaturesAreRecordedOnlyWithAnEssBand) {
-  nlohmann::json experiment = {
-      {"name", "band"}, {"system", "quadrotor"}, {"settings", {{"samples", 40}, {"horizon", 4}, {"steps", 6}}},
-      {"trials", 1}, {"seed", 5},
-      {"controllers", {{{"name", "new"}, {"settings", {{"controller", "new"}}}}, {{"name", "old"}, {"settings", {{"controller", "old"}}}}}},
-      {"success", {{"rule", "quadrotor_crash"}}},
-      {"rows", {{{"label", "only"}, {"settings", {{"nu", 0.2}}}, {"paper", {{"new", 100}, {"old", 100}}}}}},
-      {"calibration", {{"seed", 9}, {"trials", 1}, {"row", 0}, {"candidates", {{{"lambda", 4.0}}}}, {"rule", "one candidate"}}}};
+  nlohmann::json experiment = tiny_quadrotor_experiment("band", 40, 1);
   const Experiment fixed = parse_experiment(experiment);
   for (const auto& controller : fixed.controllers) {
     const Trial t = run_trial(fixed, 0, fixed.rows[0], controller, 0, fixed.seed);
