@@ -546,15 +546,17 @@ def readme(gen, readings, records, points):
         add("Every reading runs Table II's eight rows (the success rule: no crash) with the controllers new, old, "
             "new-sg (paired with its baseline old-sg) and old-sg (R0 has new-brownian besides, not used here). Its "
             "experiment file differs from `experiments/table2.json` in the settings its line names, in its trials, "
-            "seeds and controllers, in keeping no trajectories, and in its calibration: readings that do not re-choose "
+            "seeds and controllers, in keeping no trajectories and drawing no Figure 1, and in its calibration: readings "
+            "that do not re-choose "
             "Σ_D and λ keep R0's Σ_D = 0.16, 0.16, 0.16, 1.0 (per step) and λ = 20, with N = 50 (one candidate on one "
             "trial, which cannot change the choice); R3a and R3b re-choose λ among the shipped λ values (20, 40, 80, "
             "100) by the shipped Table II rule on its calibration seed 90000003; R3c runs its one candidate. "
             "**Screening**: 20 trials per row and controller on seed 20181001 + index; **confirmation**: 100 trials "
             "on seed 20182001 + index. R0 is not rerun: its numbers are the shipped Table II (100 trials, seed "
-            "20170202), which counts as confirmed (amendment 1's rule, carried to Table II by amendment 6). The rows "
-            "with M = 6000 enter no finding (amendment 6); they are shown. The Σ_D and λ each run used are in its "
-            "table's heading.")
+            "20170202), which counts as confirmed: amendment 1's rule for Table I's R0, applied to Table II's by "
+            "analogy (amendment 6 does not restate it). The rows with M = 6000 enter no finding's rule (amendment 6); "
+            "they are shown, and the screening rule looks at them as at every row. The Σ_D and λ each run used are "
+            "in its table's heading.")
     add("")
     add("| reading | index | what changes from R0 | screening | confirmation |")
     add("|---|---|---|---|---|")
@@ -577,7 +579,9 @@ def readme(gen, readings, records, points):
     add("The rule (pre-registration §2), applied here to the screening records: *a reading goes on to 100 trials "
         "on fresh seeds when, in any row, new and old differ by at least 10 points or the screening McNemar p < "
         + ("0.1.* (At 25 trials, 10 points are 2.5 trials: a difference of 3 trials or more.)" if one else
-           "0.1.* (At 20 trials, 10 points are 2 trials: a difference of 2 trials or more.)"))
+           "0.1.* (At 20 trials, 10 points are 2 trials: a difference of 2 trials or more. Any of the eight rows "
+           "counts, M = 6000 included: amendment 6 keeps those rows out of the findings' rules, not out of this "
+           "one.)"))
     add("")
     add("| reading | largest \\|new − old\\| (points, row) | smallest McNemar p (row) | singled out | confirmation |")
     add("|---|---|---|---|---|")
@@ -677,7 +681,9 @@ def readme(gen, readings, records, points):
     screened_only = [rid for rid in groups["not"] + groups["pending"]]
     if screened_only:
         add(f"For orientation only, the same rules applied to the {K0} screening trials of the readings not confirmed "
-            f"(shown, counted in no finding; at {K0} trials, supporting F1 or F3 takes large differences):")
+            f"(shown, counted in no finding; at {K0} trials, supporting F1 or F3 takes large differences). The words "
+            "below are what the rules would say on screening numbers, with p values not adjusted for the many readings "
+            "and rows screened; they are not findings:")
         add("")
         add(T.f_head)
         add("|---|---|---|---|---|")
