@@ -1,5 +1,6 @@
 #include "mppi_jump/experiment/report.hpp"
 
+#include <algorithm>
 #include <functional>
 #include <sstream>
 
@@ -127,9 +128,19 @@ void write_calibration(std::ostream& md, const Experiment& e, const Analysis& a)
        << " | " << (static_cast<int>(k) == a.chosen ? "**chosen**" : "") << " |\n";
   md << "\nESS is the effective sample size 1/Σw² of an iteration as a share of M: the median over an episode's "
         "iterations, then the median over the trials.";
-  if (a.collapsed)
-    md << " **No candidate reaches " << fmt("%.0f%%", 100 * e.min_ess_fraction)
-       << " for both controllers: the weights collapse onto a few samples in every candidate.**";
+  if (a.collapsed) {
+    // Name whose weights collapse: "the weights" only when both controllers' do in every candidate.
+    const auto low_everywhere = [&](const char* name) {
+      return std::all_of(cal.begin(), cal.end(), [&](const auto& c) { return c.ess_fraction.at(name) < e.min_ess_fraction; });
+    };
+    const bool new_low = low_everywhere("new"), old_low = low_everywhere("old");
+    md << " **No candidate reaches " << fmt("%.0f%%", 100 * e.min_ess_fraction) << " for both controllers: "
+       << (new_low && old_low ? "the weights collapse onto a few samples in every candidate."
+           : new_low          ? "new's weights collapse onto a few samples in every candidate (old's do not)."
+           : old_low          ? "old's weights collapse onto a few samples in every candidate (new's do not)."
+                              : "in every candidate, new's or old's weights collapse onto a few samples.")
+       << "**";
+  }
   md << "\n\n";
 }
 
