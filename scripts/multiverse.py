@@ -583,7 +583,8 @@ def readme(gen, readings, records, points):
            "counts, M = 6000 included: amendment 6 keeps those rows out of the findings' rules, not out of this "
            "one.)"))
     add("")
-    add("| reading | largest \\|new − old\\| (points, row) | smallest McNemar p (row) | singled out | confirmation |")
+    add("| reading | largest \\|new − old\\| (points, first such row) | smallest McNemar p (first such row) | singled out "
+        "| confirmation |")
     add("|---|---|---|---|---|")
     groups = {"singled": [], "pending": [], "confirmed": [], "not": [], "unscreened": [], "unsanctioned": []}
     for rid, _, _, _ in readings[1:]:
@@ -609,7 +610,11 @@ def readme(gen, readings, records, points):
         verdict = "yes" if hit else "no"
         c = ("committed" if hit else "committed (not used: not singled out)") if conf else (
             "pending" if hit else "not needed")
-        add(f"| {rid} | {gap:.0f} ({scr['rows'][grow]['label']}) | {p:.3g} ({scr['rows'][prow]['label']}) | "
+        # Rows tied at the largest difference are counted, not hidden behind the first one.
+        tied = sum(abs(r["pairs"][0]["successes"] - r["pairs"][0]["baseline_successes"]) * 100 / scr["trials"] == gap
+                   for r in scr["rows"]) - 1
+        also = "" if tied == 0 else f"; and {tied} more row{'s' if tied > 1 else ''}"
+        add(f"| {rid} | {gap:.0f} ({scr['rows'][grow]['label']}{also}) | {p:.3g} ({scr['rows'][prow]['label']}) | "
             f"{verdict} | {c} |")
     add("")
     add(f"- Singled out: {ids(groups['singled'])}; their confirmation committed: {ids(groups['confirmed'])}; "

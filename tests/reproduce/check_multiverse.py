@@ -310,7 +310,10 @@ def run(page, r0):
             c = "committed (not used: not singled out)" if conf else "not needed"
             if conf:
                 unsanctioned.append(rid)
-        screen_lines.append(f"| {rid} | {gap:.0f} ({labels[grow]}) | {p:.3g} ({labels[prow]}) | "
+        ties = [r["i"] for r in scr[3] if abs(r["pairs"][0]["s1"] - r["pairs"][0]["s2"]) == abs(
+            scr[3][grow]["pairs"][0]["s1"] - scr[3][grow]["pairs"][0]["s2"])]
+        more = f"; and {len(ties) - 1} more row" + ("s" if len(ties) > 2 else "") if len(ties) > 1 else ""
+        screen_lines.append(f"| {rid} | {gap:.0f} ({labels[grow]}{more}) | {p:.3g} ({labels[prow]}) | "
                             f"{'yes' if goes else 'no'} | {c} |")
     lines += screen_lines
     lines.append(f"- Singled out: {names(singled)}; their confirmation committed: {names(confirmed)}; "
