@@ -38,6 +38,48 @@ def close(a, b, what, tol=1e-12):
     check(abs(a - b) <= tol * max(1.0, abs(a), abs(b)), f"{what}: {a!r} != {b!r}")
 
 
+def check_total_variance_from_bands(d, e, summary):
+    """Without the trajectories, Fig. 6's totals are recomputed from the committed bands (Figs. 2-5):
+    bands.csv holds, per row, controller, state and kept time, mean ± z·SD with z = Φ⁻¹(0.975), so
+    Σ over the states and times of ((upper - lower) / 2z)² is the total variance (the quadrotor's
+    derived roll is drawn, not summed). Its nine printed digits leave a relative error near 1e-8;
+    the tolerance is 1e-6. Each of summary.json's and total_variance.csv's totals must match, and
+    every kept row and controller must have its bands."""
+    bands_file, tv_file = os.path.join(d, "bands.csv"), os.path.join(d, "total_variance.csv")
+    if not (os.path.exists(bands_file) and os.path.exists(tv_file)):
+        check(False, f"{d}: trajectories not committed and no bands.csv/total_variance.csv to check Fig. 6 against")
+        return
+    z = 1.959963984540054  # Φ⁻¹(0.975), as the report writes the bands
+    derived = {"roll"} if e["system"] == "quadrotor" else set()
+    total, cells = {}, {}
+    with open(bands_file, encoding="utf-8", newline="") as f:
+        for r in csv.DictReader(f):
+            key = (int(r["row"]), r["controller"])
+            cells[key] = cells.get(key, 0) + 1
+            if r["state"] in derived:
+                continue
+            sd = (float(r["upper"]) - float(r["lower"])) / (2 * z)
+            total[key] = total.get(key, 0.0) + sd * sd
+    with open(tv_file, encoding="utf-8", newline="") as f:
+        listed = {(int(r["row"]), r["controller"]): float(r["total_variance"]) for r in csv.DictReader(f)}
+    names = [c["name"] for c in e["controllers"]]
+    for i, row in enumerate(e["rows"]):
+        if not row.get("trajectories"):
+            continue
+        for name in names:
+            key = (i, name)
+            if key not in total:
+                check(False, f"{d}: bands.csv lacks row {i} {name}")
+                continue
+            want = summary["rows"][i]["controllers"][name]["total_variance"]
+            close(want, total[key], f"{d}: row {i} {name} total variance against bands.csv", 1e-6)
+            check(key in listed, f"{d}: total_variance.csv lacks row {i} {name}")
+            if key in listed:
+                close(listed[key], total[key], f"{d}: total_variance.csv row {i} {name} against bands.csv", 1e-6)
+    sizes = set(cells.values())
+    check(len(sizes) <= 1, f"{d}: bands.csv has {sorted(sizes)} lines per row and controller (one grid expected)")
+
+
 def quantile(values, q):  # Hyndman-Fan type 7
     v = sorted(values)
     h = (len(v) - 1) * q
@@ -253,7 +295,9 @@ def check_rows(d, e, summary, report, trials, K, names, by):
     kept_any = any(row.get("trajectories") for row in e["rows"])
     no_trajectories = WITHOUT_TRAJECTORIES and kept_any and not os.path.isdir(os.path.join(d, "trajectories"))
     if no_trajectories:
-        skipped.append(f"{d}: total variance (no trajectories/ folder)")
+        skipped.append(f"{d}: total variance from the trajectories (no trajectories/ folder; checked against "
+                       "bands.csv instead)")
+        check_total_variance_from_bands(d, e, summary)
     for i, row in enumerate(e["rows"]):
         if not row.get("trajectories") or no_trajectories:
             continue
