@@ -100,7 +100,7 @@ Folder run_experiment(const Experiment& e, const fs::path& dir, const Shard& sha
   const int chosen = choose_candidate(e, summarize_calibration(e, folder.done), &collapsed);
   const char* none_eligible = e.calibration_method == "matched_regime"
                                   ? " (no candidate eligible: chosen among all)"
-                                  : " (weights collapse in every candidate)";
+                                  : " (no candidate eligible: some controller's weights collapse in each)";
   progress.line("[" + e.name + "] calibration chose candidate " + std::to_string(chosen) + " " +
                 e.candidates[chosen].dump() + (collapsed ? none_eligible : ""));
   if (calibration_only) {

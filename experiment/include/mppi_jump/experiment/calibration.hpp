@@ -40,7 +40,7 @@ std::vector<CandidateSummary> summarize_calibration(const Experiment& e, const s
 /// The experiment's rule (calibration.method) on the summaries; *collapsed: no candidate was
 /// eligible, so the choice was made among all.
 ///   ess: eligible when the median ESS is at least min_ess_fraction of M for both controllers
-///     (none eligible: the weights collapse in every candidate); of those, the most successes
+///     (none eligible: in every candidate new's or old's weights collapse); of those, the most successes
 ///     of new + old on the calibration row; ties: the larger ESS, then the earlier candidate.
 ///   matched_regime: choose_matched_regime on each candidate's MatchedRegimeCounts.
 int choose_candidate(const Experiment& e, const std::vector<CandidateSummary>& summaries, bool* collapsed);
