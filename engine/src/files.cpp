@@ -247,11 +247,18 @@ void require_format(const std::string& field, const std::string& path, const nlo
                                     want + " (another version of mppi-jump?); delete it or use another file");
 }
 
+namespace {
+// A checkpoint's per-iteration list (the ESS, R8's temperatures) as JSON, non-finite values as text.
+nlohmann::json per_iteration_json(const std::vector<double>& values) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double v : values) out.push_back(finite_or_text(v));
+  return out;
+}
+}  // namespace
+
 nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::json& settings) {
   const EpisodeResult& e = c.so_far;
   const Eigen::Index t = c.next_step;
-  nlohmann::json sizes = nlohmann::json::array();
-  for (double v : e.effective_sample_sizes) sizes.push_back(finite_or_text(v));
   nlohmann::json out = {{"format", kCheckpointFormat},
           {"settings", settings},
           {"next_step", c.next_step},
@@ -264,13 +271,9 @@ nlohmann::json checkpoint_to_json(const EpisodeCheckpoint& c, const nlohmann::js
           {"running_cost", finite_or_text(e.running_cost)},
           {"nonfinite_samples", e.nonfinite_samples},
           {"min_effective_sample_size", finite_or_text(e.min_effective_sample_size)},
-          {"effective_sample_sizes", sizes}};
+          {"effective_sample_sizes", per_iteration_json(e.effective_sample_sizes)}};
   // R8's adapted temperatures, only where an ESS band made them (other checkpoints keep their bytes).
-  if (!e.temperatures.empty()) {
-    nlohmann::json temperatures = nlohmann::json::array();
-    for (double v : e.temperatures) temperatures.push_back(finite_or_text(v));
-    out["temperatures"] = temperatures;
-  }
+  if (!e.temperatures.empty()) out["temperatures"] = per_iteration_json(e.temperatures);
   return out;
 }
 
@@ -332,25 +335,22 @@ EpisodeCheckpoint checkpoint_from_json(const nlohmann::json& j, const nlohmann::
   e.running_cost = number("running_cost");
   e.nonfinite_samples = integer("nonfinite_samples");
   e.min_effective_sample_size = number("min_effective_sample_size");
-  const auto& sizes = j["effective_sample_sizes"];
+  // One value per iteration of the steps done: the ESS (numbers) and R8's temperatures (positive).
   const std::size_t expected = static_cast<std::size_t>(t) * static_cast<std::size_t>(std::max(iterations, 0));
-  if (!sizes.is_array() || sizes.size() != expected)
-    throw corrupted("'effective_sample_sizes' must have next_step x iterations = " + std::to_string(expected) + " entries");
-  for (const auto& v : sizes) {
-    const auto x = number_or_text(v);
-    if (!x) throw corrupted("'effective_sample_sizes' must hold numbers");
-    e.effective_sample_sizes.push_back(*x);
-  }
-  if (j.contains("temperatures")) {  // R8 (an ESS band): one λ' per iteration, as many as the ESS
-    const auto& temperatures = j["temperatures"];
-    if (!temperatures.is_array() || temperatures.size() != expected)
-      throw corrupted("'temperatures' must have next_step x iterations = " + std::to_string(expected) + " entries");
-    for (const auto& v : temperatures) {
+  auto per_iteration = [&](const char* key, bool positive, std::vector<double>& into) {
+    const auto& list = j[key];
+    if (!list.is_array() || list.size() != expected)
+      throw corrupted(std::string("'") + key + "' must have next_step x iterations = " + std::to_string(expected) +
+                      " entries");
+    for (const auto& v : list) {
       const auto x = number_or_text(v);
-      if (!x || !(*x > 0)) throw corrupted("'temperatures' must hold positive numbers");
-      e.temperatures.push_back(*x);
+      if (!x || (positive && !(*x > 0)))
+        throw corrupted(std::string("'") + key + "' must hold " + (positive ? "positive numbers" : "numbers"));
+      into.push_back(*x);
     }
-  }
+  };
+  per_iteration("effective_sample_sizes", false, e.effective_sample_sizes);
+  if (j.contains("temperatures")) per_iteration("temperatures", true, e.temperatures);  // R8 (an ESS band)
   return c;
 }
 

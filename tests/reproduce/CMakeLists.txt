@@ -32,8 +32,15 @@ add_test(NAME reproduce.committed_reports_matched
 add_test(NAME reproduce.committed_reports_multiverse_table2
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --without-trajectories
                  ${PROJECT_SOURCE_DIR}/docs/reproduction/multiverse-table2)
+# Fig. 6's totals recomputed from bands.csv (no trajectories committed), tested against faults
+# planted in a copy of the shipped Table II: a band widened, a total edited in
+# total_variance.csv and in summary.json, a row's bands dropped; each must be caught.
+add_test(NAME reproduce.committed_reports_fig6_planted
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --planted
+                 ${PROJECT_SOURCE_DIR}/docs/reproduction/table2)
 set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration
                      reproduce.committed_reports_matched reproduce.committed_reports_multiverse_table2
+                     reproduce.committed_reports_fig6_planted
                      PROPERTIES LABELS reproduce)
 
 # The multiverse (docs/reproduction/preregistration.md §2 and amendment 1): the experiment files
