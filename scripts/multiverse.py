@@ -572,6 +572,9 @@ def readme(gen, readings, records, points):
         for stage in ("screening", "confirmation"):
             rec = records.get((rid, stage))
             cells.append(f"{rec['trials']} trials, seed {rec['seed']}" if rec else "not committed yet")
+        scr = records.get((rid, "screening"))
+        if scr is not None and (rid, "confirmation") not in records:  # what the screening rule asks
+            cells[1] = "not run yet (singled out)" if singled_out(scr)[0] else "not needed (not singled out)"
         add(f"| {rid} | {index} | {what} | {cells[0]} | {cells[1]} |")
     add("")
     # --- screening -> confirmation

@@ -281,6 +281,9 @@ def run(page, r0):
     for rid, index, what, _, _ in readings:
         cells = [f"{stages[(rid, st)][1]} trials, seed {stages[(rid, st)][2]}" if (rid, st) in stages else "not committed yet"
                  for st in ("screening", "confirmation")]
+        if (rid, "screening") in stages and (rid, "confirmation") not in stages:
+            scr = stages[(rid, "screening")]
+            cells[1] = "not run yet (singled out)" if screen(scr[3], scr[1])[0] else "not needed (not singled out)"
         lines.append(f"| {rid} | {index} | {what} | {cells[0]} | {cells[1]} |")
 
     # The screening rule.
