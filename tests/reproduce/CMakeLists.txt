@@ -36,7 +36,7 @@ add_test(NAME reproduce.committed_reports_multiverse_table2
 # planted in a copy of the shipped Table II: a band widened, a total edited in
 # total_variance.csv and in summary.json, a row's bands dropped; each must be caught.
 add_test(NAME reproduce.committed_reports_fig6_planted
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py --planted
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_planted.py
                  ${PROJECT_SOURCE_DIR}/docs/reproduction/table2)
 set_tests_properties(reproduce.committed_reports reproduce.committed_reports_first_calibration
                      reproduce.committed_reports_matched reproduce.committed_reports_multiverse_table2
