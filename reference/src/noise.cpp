@@ -26,10 +26,17 @@ Matrix covariance_cholesky(const Matrix& covariance) {
   // Semi-definite (e.g. Σ_J = 0, or jumps in some channels only): a pivoted LDLᵀ square root
   // R = Pᵀ L D^{1/2}, with R Rᵀ = covariance.
   Eigen::LDLT<Matrix> ldlt(covariance);
-  if (ldlt.info() != Eigen::Success) throw NumericalError("covariance factorisation failed");
-  const Vector d = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt();
-  Matrix root = Matrix(ldlt.matrixL()) * d.asDiagonal();
-  return ldlt.transpositionsP().transpose() * root;
+  if (ldlt.info() == Eigen::Success) {
+    const Vector d = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt();
+    Matrix root = Matrix(ldlt.matrixL()) * d.asDiagonal();
+    return ldlt.transpositionsP().transpose() * root;
+  }
+  // LDLᵀ refuses a pivot that rounding left slightly negative (e.g. [[5, 5], [5, 5]], found by
+  // fuzz_config); the covariance was already checked semidefinite, so take the symmetric root
+  // R = V Λ^{1/2} (eigenvalues clamped at 0), R Rᵀ = covariance.
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen(covariance);
+  if (eigen.info() != Eigen::Success) throw NumericalError("covariance factorisation failed");
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
 namespace reference {

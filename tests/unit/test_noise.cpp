@@ -80,6 +80,11 @@ TEST(CovarianceCholesky, SemidefiniteAndZero) {
   singular << 1.0, 1.0, 1.0, 1.0;
   const Matrix R = covariance_cholesky(singular);
   EXPECT_NEAR((R * R.transpose() - singular).norm(), 0.0, 1e-14);
+  // fuzz_config's find: a rank-deficient Σ_J whose LDLᵀ meets a rounding-negative pivot.
+  Matrix coupled(4, 4);
+  coupled << 5, 5, 0, 0, 5, 5, 0, 0, 0, 0, 5, 0, 0, 0, 0, 5;
+  const Matrix C = covariance_cholesky(coupled);
+  EXPECT_NEAR((C * C.transpose() - coupled).norm(), 0.0, 1e-12);
 }
 
 TEST(JumpLaw, ZeroOneLawIsAUniformThreshold) {
