@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -504,17 +505,19 @@ std::string without_build_line(const std::string& md) {
 }  // namespace
 
 // The committed reproductions (docs/reproduction/), analysed again from their committed records
-// by this build: Table I's, the matched regime's and Table II's multiverse screening folders'
-// report.md and summary.json are the committed bytes (but for the build line); Table II's (whose trajectories are not committed) up to its total-variance section, and
+// by this build: Table I's, the matched regime's (every folder of matched/) and Table II's
+// multiverse folders' (screenings and confirmations) report.md and summary.json are the committed bytes (but for the build line); Table II's (whose trajectories are not committed) up to its total-variance section, and
 // its summary's every field but the trajectories'. A change of the defaults' output (a setting
 // written that was not, a rule read another way) fails here.
 TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
   const fs::path docs = fs::path(MPPI_JUMP_EXPERIMENTS_DIR) / ".." / "docs" / "reproduction";
-  std::vector<fs::path> folders = {docs / "table1", docs / "table2", docs / "first-calibration" / "table2",
-                                   docs / "matched" / "table1-matched"};
-  if (fs::exists(docs / "multiverse-table2"))  // Table II's screening, reading by reading
-    for (const auto& entry : fs::directory_iterator(docs / "multiverse-table2"))
-      if (fs::exists(entry.path() / "manifest.json")) folders.push_back(entry.path());
+  std::vector<fs::path> folders = {docs / "table1", docs / "table2", docs / "first-calibration" / "table2"};
+  // The matched regime's tables and Table II's multiverse, reading by reading, as they are committed.
+  for (const char* parent : {"matched", "multiverse-table2"})
+    if (fs::exists(docs / parent))
+      for (const auto& entry : fs::directory_iterator(docs / parent))
+        if (fs::exists(entry.path() / "manifest.json")) folders.push_back(entry.path());
+  EXPECT_TRUE(std::find(folders.begin(), folders.end(), docs / "matched" / "table1-matched") != folders.end());
   for (const fs::path& folder : folders) {
     SCOPED_TRACE(folder.string());
     const json manifest = json::parse(read_all(folder / "manifest.json"));
