@@ -506,8 +506,10 @@ std::string without_build_line(const std::string& md) {
 
 // The committed reproductions (docs/reproduction/), analysed again from their committed records
 // by this build: Table I's, the matched regime's (every folder of matched/) and Table II's
-// multiverse folders' (screenings and confirmations) report.md and summary.json are the committed bytes (but for the build line); Table II's (whose trajectories are not committed) up to its total-variance section, and
-// its summary's every field but the trajectories'. A change of the defaults' output (a setting
+// multiverse folders' (screenings and confirmations) report.md and summary.json are the
+// committed bytes (but for the build line); a folder whose rows write trajectories (not
+// committed: Table II's) up to its total-variance section, and its summary's every field but
+// the trajectories'. A change of the defaults' output (a setting
 // written that was not, a rule read another way) fails here.
 TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
   const fs::path docs = fs::path(MPPI_JUMP_EXPERIMENTS_DIR) / ".." / "docs" / "reproduction";
