@@ -1,18 +1,15 @@
 // The matched regime's code (docs/reproduction/preregistration.md §1): a calibration
 // candidate's success tolerances, the calibration rule matched_regime (its boundaries, its
 // ties, no eligible candidate, and that it reads nothing it must not), the calibration's units
-// (candidate x row), the experiment files as pre-registered, and that the shipped experiments'
-// reports are regenerated from the committed records byte for byte (the defaults keep every
-// output).
+// (candidate x row) and the experiment files as pre-registered. That the committed reports are
+// regenerated from their records byte for byte is test_committed_reports.cpp.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <vector>
 
 #include "mppi_jump/experiment/records.hpp"
@@ -61,13 +58,6 @@ json matched_calibration() {
   return {{"seed", 9},        {"trials", 20},          {"method", "matched_regime"}, {"mild_row", 0},
           {"target_row", 1},  {"target_old_rate", 0.61}, {"min_mild_successes", 18},
           {"candidates", {{{"lambda", 1.0}}, {{"lambda", 2.0}}}}};
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -190,7 +180,7 @@ TEST(SuccessTolerances, TheChosenCandidatesApplyToTheTableAndTheReportSaysSo) {
   o.draw = false;
   ASSERT_EQ(run_reproduce(o), 0);
   const fs::path folder = dir / "out" / "small";
-  const json summary = json::parse(read_all(folder / "summary.json"));
+  const json summary = json::parse(read_text(folder / "summary.json"));
   EXPECT_EQ(summary["chosen_candidate"], 1);
   EXPECT_EQ(summary["no_candidate_eligible"], false);
   EXPECT_EQ(summary["calibration_method"], "matched_regime");
@@ -216,7 +206,7 @@ TEST(SuccessTolerances, TheChosenCandidatesApplyToTheTableAndTheReportSaysSo) {
     EXPECT_EQ(r["success"].get<bool>() && r["task_success"].get<bool>(), k == 1) << r.dump();
   }
   EXPECT_EQ(calibration, 8);
-  const std::string report = read_all(folder / "report.md");
+  const std::string report = read_text(folder / "report.md");
   EXPECT_EQ(report.rfind("# small", 0), 0u) << report.substr(0, 200);  // an eligible candidate: no warning first
   EXPECT_NE(report.find("balanced (within 3.2 rad of upright"), std::string::npos);
   EXPECT_NE(report.find("the system's task rule task_angle 3.2 rad"), std::string::npos);
@@ -486,70 +476,4 @@ TEST(MatchedRegimeFiles, SeedsRowsControllersAndTheShippedReading) {
         }
   }
   EXPECT_EQ(t1.candidates.size() * t1.rows.size() * t1.controllers.size(), 72u * 6 * 4);
-}
-
-// ---- the defaults keep every byte ------------------------------------------------------------------
-
-namespace {
-
-// The report's text without its build line (commit, compiler, flags: the machine's, not the
-// records').
-std::string without_build_line(const std::string& md) {
-  std::istringstream in(md);
-  std::string out, line;
-  while (std::getline(in, line))
-    if (line.rfind("- Build: ", 0) != 0) out += line + "\n";
-  return out;
-}
-
-}  // namespace
-
-// The committed reproductions (docs/reproduction/), analysed again from their committed records
-// by this build: Table I's, the matched regime's (every folder of matched/) and Table II's
-// multiverse folders' (screenings and confirmations) report.md and summary.json are the
-// committed bytes (but for the build line); a folder whose rows write trajectories (not
-// committed: Table II's) up to its total-variance section, and its summary's every field but
-// the trajectories'. A change of the defaults' output (a setting
-// written that was not, a rule read another way) fails here.
-TEST(DefaultsKeepEveryByte, TheCommittedReportsAreRegeneratedFromTheirRecords) {
-  const fs::path docs = fs::path(MPPI_JUMP_EXPERIMENTS_DIR) / ".." / "docs" / "reproduction";
-  std::vector<fs::path> folders = {docs / "table1", docs / "table2", docs / "first-calibration" / "table2"};
-  // The matched regime's tables and Table II's multiverse, reading by reading, as they are committed.
-  for (const char* parent : {"matched", "multiverse-table2"})
-    if (fs::exists(docs / parent))
-      for (const auto& entry : fs::directory_iterator(docs / parent))
-        if (fs::exists(entry.path() / "manifest.json")) folders.push_back(entry.path());
-  EXPECT_TRUE(std::find(folders.begin(), folders.end(), docs / "matched" / "table1-matched") != folders.end());
-  for (const fs::path& folder : folders) {
-    SCOPED_TRACE(folder.string());
-    const json manifest = json::parse(read_all(folder / "manifest.json"));
-    const json committed = json::parse(read_all(folder / "summary.json"));
-    Experiment e = experiment_with_trials(manifest["experiment"], committed["trials"].get<int>());
-    const Folder records = load_folder(folder, false);
-    bool trajectories = false;
-    for (auto& row : e.rows) trajectories |= row.trajectories, row.trajectories = false;  // not committed
-    const Analysis a = analyze(e, folder, records.done);
-    const std::string md = without_build_line(report_markdown(e, a));
-    const std::string want = without_build_line(read_all(folder / "report.md"));
-    json summary = report_summary(e, a);
-    if (a.figure1.row >= 0) summary["figure1"] = figure1_summary(a.figure1);
-    if (!trajectories) {
-      EXPECT_EQ(md, want);
-      EXPECT_EQ(summary.dump(1) + "\n", read_all(folder / "summary.json"));
-      continue;
-    }
-    const std::string cut = "\n### Total variance (Fig. 6)";
-    ASSERT_NE(want.find(cut), std::string::npos);
-    const std::string head = want.substr(0, want.find("\n## The paper's findings"));
-    EXPECT_EQ(md.substr(0, head.size()), head);
-    json expected = committed;
-    for (auto& row : expected["rows"])
-      for (auto& [name, cell] : row["controllers"].items())
-        cell.erase("total_variance"), cell.erase("total_variance_with_post_crash"), cell.erase("variance_trials");
-    expected["verdicts"] = json::array();
-    for (const json& v : committed["verdicts"])
-      for (const Verdict& mine : a.findings)
-        if (v["finding"] == mine.finding) expected["verdicts"].push_back(v);
-    EXPECT_EQ(summary, expected);
-  }
 }
