@@ -11,8 +11,8 @@ Usage: check_multiverse.py [--table 1|2] [--page DIR] [--r0 DIR]
 --table 2 checks Table II's page (docs/reproduction/multiverse-table2/, R0 docs/reproduction/table2,
 the readings of generate.py's T2_READINGS, folders DIR/<experiment name>/, seeds of amendment 6).
 
-Independent of scripts/multiverse.py (it imports nothing of it): from each results folder's
-trials.csv (R0: docs/reproduction/table1), trial by trial, it counts the successes, the
+Independent of scripts/multiverse.py (it imports nothing of it): with multiverse_rules.py beside
+it (the recounting and §2's rules), from each results folder's trials.csv (R0: docs/reproduction/table1), trial by trial, it counts the successes, the
 discordant pairs b and c (new vs old, new-sg vs old-sg), and recomputes the Wilson intervals, the
 exact McNemar p, the median ESS (100 ess_median/samples, Hyndman-Fan type 7 median over trials)
 and Newcombe's 1998 interval for the paired difference (its own copy of method 10, checked first
@@ -30,7 +30,6 @@ import csv
 import importlib.util
 import io
 import json
-import math
 import pathlib
 import shutil
 import subprocess
@@ -40,7 +39,9 @@ import tempfile
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
-import check_report  # noqa: E402  (Wilson, McNemar, quantile, check_experiment)
+import check_report  # noqa: E402  (check_experiment)
+from multiverse_rules import (chosen, check_newcombe, names, recompute, screen,  # noqa: E402
+                             verdicts, wf)
 
 TOL = 1e-9  # relative (numbers from summary.json, the engine's, against this file's)
 
@@ -62,166 +63,41 @@ def stage_folder(page, rid, stage, name):
     return page / name, page / name
 
 
-# --- Newcombe (1998), method 10, written again from the paper's definitions ---------------------
-def paired_interval(table):
-    """table = (both, first only, second only, neither). 95 % interval for P(first) - P(second)."""
-    both, only1, only2, neither = table
-    n = sum(table)
-    x1, x2 = both + only1, both + only2
-    w1, w2 = check_report.wilson(x1, n), check_report.wilson(x2, n)
-    r1, r2 = x1 / n, x2 / n
-    margins = x1 * (n - x1) * x2 * (n - x2)
-    cross = both * neither - only1 * only2
-    if margins == 0:
-        corr = 0.0
-    elif cross > n / 2:
-        corr = (cross - n / 2) / math.sqrt(margins)
-    elif cross >= 0:
-        corr = 0.0
-    else:
-        corr = cross / math.sqrt(margins)
-    est = (only1 - only2) / n
-    down1, up1 = r1 - w1[0], w1[1] - r1
-    down2, up2 = r2 - w2[0], w2[1] - r2
-    low = est - math.sqrt(max(0.0, down1 * down1 + up2 * up2 - 2 * corr * down1 * up2))
-    high = est + math.sqrt(max(0.0, up1 * up1 + down2 * down2 - 2 * corr * up1 * down2))
-    return est, low, high
-
-
-# Published results (95 %), as the R package ratesci's tests quote them (tests/testthat/test3.R,
-# its MOVER_newc method, which it names Newcombe's method 10): Newcombe (1998)'s example
-# (a, b, c, d) = (20, 12, 2, 16), method 10: 0.0562 to 0.3292; Fagerland, Lydersen & Laake
-# (2014, Statistics in Medicine 33:2850)'s airway example (1, 1, 7, 12), the Newcombe
-# square-and-add interval: -0.507 to -0.026; Tang et al. (2010)'s example (8, 3, 1, 2): -0.1574
-# to 0.4136. (Without the correction of φ, Newcombe's example gives 0.0618 to 0.3242, which the
-# same tests quote as his method 8: the correction is what these numbers test.)
-PUBLISHED = [((20, 12, 2, 16), 4, (0.0562, 0.3292)), ((1, 1, 7, 12), 3, (-0.507, -0.026)),
-             ((8, 3, 1, 2), 4, (-0.1574, 0.4136))]
-
-
-def check_newcombe(fail):
-    for table, digits, (lo, hi) in PUBLISHED:
-        _, L, U = paired_interval(table)
-        if (round(L, digits), round(U, digits)) != (lo, hi):
-            fail(f"Newcombe interval of {table}: ({L:.6f}, {U:.6f}), published ({lo}, {hi})")
-
-
-# --- Records ----------------------------------------------------------------------------------
-def read_trials_csv(folder, K):
-    """{(row, controller): [(success, ESS in % of M, row label)] for trials 0..K-1}."""
-    got = {}
-    with open(folder / "trials.csv", encoding="utf-8", newline="") as f:
-        for r in csv.DictReader(f):
-            t = int(r["trial"])
-            if t >= K:
-                continue
-            key = (int(r["row"]), r["controller"])
-            got.setdefault(key, {})[t] = (r["success"] == "1", 100 * float(r["ess_median"]) / float(r["samples"]),
-                                          r["label"])
-    out = {}
-    for key, by in got.items():
-        if sorted(by) != list(range(K)):
-            raise ValueError(f"{folder}/trials.csv: row {key[0]} {key[1]} lacks trials of 0..{K - 1}")
-        out[key] = [by[t] for t in range(K)]
-    return out
-
-
-def chosen(folder, e):
-    """(N, λ, Σ_D or None) of the calibration candidate the folder's run chose (summary.json's
-    index, which check_report.py recomputes from calibration.jsonl; for R0,
-    reproduce.committed_reports). Table II's candidates carry Σ_D and λ; N is the settings'."""
-    k = json.load(open(folder / "summary.json", encoding="utf-8"))["chosen_candidate"]
-    c = e["calibration"]["candidates"][k]
-    sd = [float(v) for v in c["sigma_d"]] if "sigma_d" in c else None
-    return (c["horizon"] if "horizon" in c else e["settings"]["horizon"]), float(c["lambda"]), sd
-
-
-def recompute(folder, K, nrows):
-    recs = read_trials_csv(folder, K)
-    rows = []
-    for i in range(nrows):
-        label = recs[(i, "new")][0][2]
-        pairs = []
-        for first, second in (("new", "old"), ("new-sg", "old-sg")):
-            u, v = recs[(i, first)], recs[(i, second)]
-            s1, s2 = sum(x[0] for x in u), sum(x[0] for x in v)
-            both = sum(x[0] and y[0] for x, y in zip(u, v))
-            only1 = sum(x[0] and not y[0] for x, y in zip(u, v))
-            only2 = sum(y[0] and not x[0] for x, y in zip(u, v))
-            neither = K - both - only1 - only2
-            _, lo, hi = paired_interval((both, only1, only2, neither))
-            pairs.append({"first": first, "second": second, "s1": s1, "s2": s2, "w1": check_report.wilson(s1, K),
-                          "w2": check_report.wilson(s2, K), "b": only1, "c": only2,
-                          "p": check_report.mcnemar(only1, only2), "d": 100 * (only1 - only2) / K, "lo": 100 * lo, "hi": 100 * hi,
-                          "e1": check_report.quantile([x[1] for x in u], 0.5),
-                          "e2": check_report.quantile([x[1] for x in v], 0.5)})
-        rows.append({"i": i, "label": label, "pairs": pairs})
-    return rows
-
-
-# --- The rules of §2, written again -------------------------------------------------------------
-def screen(rows, K):
-    """(goes on to confirmation, (largest gap in points, its row), (smallest p, its row))."""
-    gaps = [(abs(r["pairs"][0]["s1"] - r["pairs"][0]["s2"]), r["i"]) for r in rows]
-    gap = sorted(gaps, key=lambda g: (-g[0], g[1]))[0]
-    ps = sorted((r["pairs"][0]["p"], r["i"]) for r in rows)[0]
-    goes = any(100 * g / K >= 10 - 1e-12 for g, _ in gaps) or any(r["pairs"][0]["p"] < 0.1 for r in rows)
-    return goes, (100 * gap[0] / K, gap[1]), ps
-
-
-def wf(w):
-    return f"[{w[0]:.2f}, {w[1]:.2f}]"
-
-
-def verdicts(rows, K):
-    x2, x3 = rows[2]["pairs"][0], rows[3]["pairs"][0]
-    old_wins = [x for x in (x2, x3) if x["s2"] > x["s1"] and x["p"] < 0.05]
-    new_wins = [x for x in (x2, x3) if x["s1"] > x["s2"] and x["p"] < 0.05]
-    if old_wins:
-        f1 = "contradicts"
-    elif x2["s1"] >= x2["s2"] and x3["s1"] >= x3["s2"] and new_wins:
-        f1 = "supports"
-    else:
-        f1 = "inconclusive"
-    e1 = "; ".join(f"{rows[k]['label']}: new {x['s1']}/{K} vs old {x['s2']}/{K}, p = {x['p']:.3g}" for k, x in ((2, x2), (3, x3)))
-    m = rows[0]["pairs"][0]
-    f2 = "supports" if m["s1"] / K >= 0.95 - 1e-12 and m["s2"] / K >= 0.95 - 1e-12 else "not supported"
-    e2 = f"{rows[0]['label']}: new {m['s1']}/{K}, old {m['s2']}/{K}"
-    high, low = rows[5]["pairs"][0], rows[4]["pairs"][0]
-    outcome = []
-    for name, s, w in (("new", "s1", "w1"), ("old", "s2", "w2")):
-        if high[s] < low[s] and high[w][1] < low[w][0]:
-            outcome.append((name, "lower, apart", s, w))
-        elif high[s] > low[s] and low[w][1] < high[w][0]:
-            outcome.append((name, "higher, apart", s, w))
-        else:
-            outcome.append((name, "overlapping", s, w))
-    kinds = {o[1] for o in outcome}
-    f3 = "supports" if kinds == {"lower, apart"} else "contradicts" if kinds == {"higher, apart"} else "inconclusive"
-    e3 = "; ".join(f"{name}: {high[s]}/{K} {wf(high[w])} vs {low[s]}/{K} {wf(low[w])}, {o}" for name, o, s, w in outcome)
-    return {"F1": (f1, e1), "F2": (f2, e2), "F3": (f3, e3)}
-
-
-def names(xs):
-    return ", ".join(xs) if xs else "none"
-
-
 # --- The check ----------------------------------------------------------------------------------
 def run(page, r0):
+    """Every failure found on the page and in its folders (an empty list: the page is its records)."""
     failures = []
     fail = failures.append
     check_newcombe(fail)
+    loaded = load_stages(page, r0, fail)
+    if loaded is None:
+        return failures
+    readings, order, t1, stages = loaded
+    check_results_csv(page, order, stages, fail)
+    lines = readings_table(readings, t1, stages)
+    g = screening(order, stages, lines)
+    findings(order, stages, g, lines)
+    spec_curve(page, order, stages, fail, lines)
+    blocks = reading_blocks(order, stages, g, lines)
+    check_readme(page, lines, blocks, fail)
+    return failures
+
+
+def load_stages(page, r0, fail):
+    """(readings, their order, the shipped table's experiment, {(reading, stage): (folder, K, seed, rows,
+    chosen)}), each committed folder's own report checked by check_report on the way; None if R0's
+    records are unreadable."""
     readings = generate_readings()
     order = ["R0"] + [r[0] for r in readings]
     t1 = json.load(open(ROOT / "experiments" / f"table{TABLE}.json", encoding="utf-8"))
     nrows = len(t1["rows"])
-    stages = {}  # (reading, stage) -> (folder, K, seed, rows)
+    stages = {}  # (reading, stage) -> (folder, K, seed, rows, chosen)
     try:
         stages[("R0", "shipped")] = (r0, t1["trials"], t1["seed"], recompute(r0, t1["trials"], nrows),
                                      chosen(r0, t1))
     except (KeyError, ValueError, OSError) as x:
         fail(f"{r0}: records unreadable ({x!r})")
-        return failures
+        return None
     check_report.WITHOUT_TRAJECTORIES = True
     for rid, index, _, _, _ in readings:
         for stage in ("screening", "confirmation"):
@@ -235,7 +111,8 @@ def run(page, r0):
                 continue
             before = len(check_report.failures)
             check_report.check_experiment(str(folder))
-            failures.extend(f"check_report: {x}" for x in check_report.failures[before:])
+            for x in check_report.failures[before:]:
+                fail(f"check_report: {x}")
             base = 20171001 if TABLE == 1 else 20181001
             expected_seed = (base if stage == "screening" else base + 1000) + index
             if e["trials"] != ((25 if TABLE == 1 else 20) if stage == "screening" else 100):
@@ -247,8 +124,11 @@ def run(page, r0):
                                         chosen(folder, e))
             except (KeyError, ValueError, OSError) as x:
                 fail(f"{folder}: records unreadable ({x!r})")
+    return readings, order, t1, stages
 
-    # results.csv, line by line.
+
+def check_results_csv(page, order, stages, fail):
+    """results.csv, line by line."""
     expected = []
     for rid in order:
         for stage in ("shipped", "screening", "confirmation"):
@@ -269,7 +149,10 @@ def run(page, r0):
                                      "ess_median_pct": x["e1"], "baseline_ess_median_pct": x["e2"]})
     compare_csv(page / "results.csv", expected, fail)
 
-    # The readings' table.
+
+def readings_table(readings, t1, stages):
+    """The readings' table's lines."""
+    lines = []
     if TABLE == 1:
         lines = ["| R0 | – | nothing: the shipped Table I (Algorithm 1's combined importance noise, c = 1, the ESS-rule "
                  f"calibration's N = 50, λ = 2) | – | shipped Table I, {t1['trials']} trials, seed {t1['seed']} (counts as "
@@ -285,8 +168,11 @@ def run(page, r0):
             scr = stages[(rid, "screening")]
             cells[1] = "not run yet (singled out)" if screen(scr[3], scr[1])[0] else "not needed (not singled out)"
         lines.append(f"| {rid} | {index} | {what} | {cells[0]} | {cells[1]} |")
+    return lines
 
-    # The screening rule.
+
+def screening(order, stages, lines):
+    """The screening rule's table and lists (appended to lines); the readings grouped by it."""
     singled, pending, confirmed, not_singled, unscreened, unsanctioned = [], [], [], [], [], []
     screen_lines = []
     status = {}
@@ -326,8 +212,14 @@ def run(page, r0):
     if unsanctioned:
         lines.append(f"- Confirmation committed but not called for by the rule (shown below, used in no finding): "
                      f"{names(unsanctioned)}.")
+    return {"singled": singled, "pending": pending, "confirmed": confirmed, "not_singled": not_singled,
+            "unscreened": unscreened, "status": status}
 
-    # The findings, on confirmed numbers only.
+
+def findings(order, stages, g, lines):
+    """The findings, on confirmed numbers only (appended to lines)."""
+    confirmed, pending, not_singled, unscreened, status = (g[k] for k in ("confirmed", "pending", "not_singled",
+                                                                         "unscreened", "status"))
     counted = [("R0", "shipped")] + [(rid, "confirmation") for rid in confirmed]
     v = {rid: verdicts(stages[(rid, st)][3], stages[(rid, st)][1]) for rid, st in counted}
     for f in ("F1", "F2", "F3"):
@@ -359,7 +251,9 @@ def run(page, r0):
             lines.append(f"| {rid} | screening, {K} trials; {status[rid]} | {w['F1'][0]}: {w['F1'][1]} | "
                          f"{w['F2'][0]}: {w['F2'][1]} | {w['F3'][0]}: {w['F3'][1]} |")
 
-    # The specification curve: each reading's confirmation if committed, else its screening.
+
+def spec_curve(page, order, stages, fail, lines):
+    """The specification curve: each reading's confirmation if committed, else its screening."""
     points = []
     for rid in order:
         for st in ("shipped", "confirmation", "screening"):
@@ -378,7 +272,11 @@ def run(page, r0):
                  f"zero: {sum(q['diff_pp'] > 0 for q in points)}; intervals wholly below zero: "
                  f"{sum(q['diff_hi_pp'] < 0 for q in points)}, wholly above zero: {sum(q['diff_lo_pp'] > 0 for q in points)}.")
 
-    # The per-reading tables: each under its own heading, its lines in Table I's order.
+
+def reading_blocks(order, stages, g, lines):
+    """The per-reading tables: each under its own heading (appended to lines), its lines in Table I's
+    order; {heading: its table lines}."""
+    confirmed, status = g["confirmed"], g["status"]
     blocks = {}
     for rid in order:
         for st in ("shipped", "screening", "confirmation"):
@@ -402,7 +300,11 @@ def run(page, r0):
                               f"{x['d']:.1f} [{x['lo']:.1f}, {x['hi']:.1f}]", f"{x['b']}, {x['c']}, {x['p']:.3g}",
                               f"{x['e1']:.3g} / {x['e2']:.3g}"]
                 blocks[heading].append("| " + " | ".join(cells) + " |")
+    return blocks
 
+
+def check_readme(page, lines, blocks, fail):
+    """The README holds every derived line, and under each reading's heading exactly its table."""
     readme = page / "README.md"
     if not readme.exists():
         fail(f"{readme}: missing")
@@ -430,7 +332,6 @@ def run(page, r0):
         headings = [h for h in have if h.startswith("### R")]
         if sorted(headings) != sorted(blocks):
             fail(f"{readme}: reading headings {headings} != recomputed {list(blocks)}")
-    return failures
 
 
 def compare_csv(path, expected, fail):
