@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes the matched regime's experiment files (docs/reproduction/preregistration.md §1),
-experiments/table1-matched.json and experiments/table2-matched.json, from the shipped
+experiments/table1-matched.json and experiments/table2-matched.json (and the exploratory
+experiments/table2-matched-no-crash.json of amendment 8), from the shipped
 experiments/table1.json and experiments/table2.json: the same rows, success rule and verdicts;
 the controllers new, old, new-sg (baseline old-sg), old-sg at the shipped tables' calibrated
 reading (Table I: N = 50, λ = 2; Table II: its second calibration's choice, N = 50, λ = 20,
@@ -120,7 +121,28 @@ def files():
         "Target row ν=0.2, Σ_J=30 (the paper's old: 87 %); mildest row ν=0.2, Σ_J=5. 36 candidates: "
         "jump scaling × Σ_J reading × episode length (6, 3, 12 s) × target tolerance (1, 2 m). Runs only after "
         "Table I's matched regime (§1).")
-    return {EXPERIMENTS / "table1-matched.json": t1, EXPERIMENTS / "table2-matched.json": t2}
+    # Exploratory, not pre-registered (preregistration.md amendment 8, written after Table II's matched
+    # calibration and table were seen): §1's rule recounted on the committed calibration records with
+    # success = the table's rule alone (the paper counts crashes) chooses candidate 8; its world, fixed.
+    world = {k: v for k, v in list(knobs_table2())[8].items() if k != "success"}
+    t3 = matched(
+        table2, "table2-matched-no-crash",
+        "Table II, exploratory: the world §1's rule chooses when a calibration success is no crash alone "
+        "(Σ_J a standard deviation, 3 s episodes)",
+        20173202, 90000201,
+        dict(table2["settings"], sigma_d=[0.16, 0.16, 0.16, 1.0], **{"lambda": 20.0}, **world),
+        [], 0, 3, 0.87,
+        "Exploratory, not pre-registered: amendment 8, written after Table II's matched regime was seen and "
+        "before any trial of this file ran. The world of table2-matched.json's candidate 8 (jump scaling √Δt, "
+        "Σ_J read as a standard deviation, 3 s), fixed; the shipped controllers; fresh seeds.")
+    t3["calibration"] = {
+        "seed": 90000201, "trials": 1, "row": 0, "min_ess_fraction": 0.03,
+        "candidates": [{"lambda": 20.0, "sigma_d": [0.16, 0.16, 0.16, 1.0]}],
+        "rule": ("The shipped Table II's calibrated Σ_D and temperature (0.16, 0.16, 0.16, 1.0 and λ = 20), "
+                 "fixed, in the world amendment 8 names. The calibration is one candidate on one trial, a "
+                 "formality the experiment file requires; it cannot change the choice.")}
+    return {EXPERIMENTS / "table1-matched.json": t1, EXPERIMENTS / "table2-matched.json": t2,
+            EXPERIMENTS / "table2-matched-no-crash.json": t3}
 
 
 def main():
