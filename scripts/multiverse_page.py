@@ -171,7 +171,7 @@ def readme(T, gen, readings, records, points):
             "**Screening**: 20 trials per row and controller on seed 20181001 + index; **confirmation**: 100 trials "
             "on seed 20182001 + index. R0 is not rerun: its numbers are the shipped Table II (100 trials, seed "
             "20170202), which counts as confirmed: amendment 1's rule for Table I's R0, applied to Table II's by "
-            "analogy (amendment 6 does not restate it; amendment 7, written after the first screenings were seen, "
+            "analogy (amendment 6 does not restate it; amendment 7, written after nine of the twelve screenings (R1–R5b) were seen, "
             "says so). The rows with M = 6000 enter no finding's rule (amendment 6); they are shown, and the "
             "screening rule looks at them as at every row (amendment 7). The Σ_D and λ each run used are "
             "in its table's heading.")
