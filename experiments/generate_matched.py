@@ -66,9 +66,9 @@ def knobs_table2():
                "success": {"target_radius": radius}}  # the quadrotor's task rule: within X m at the end
 
 
-def matched(shipped, name, title, seed, calibration_seed, settings, candidates, mild, target, rate, what):
+def table_file(shipped, name, title, seed, settings, what):
+    """The shipped table's rows, rule and controllers in another world, on its own seed (no calibration)."""
     rows = shipped["rows"]
-    trials, minimum = 20, 18
     e = {
         "name": name,
         "title": title,
@@ -85,6 +85,12 @@ def matched(shipped, name, title, seed, calibration_seed, settings, candidates, 
     for key in ("trajectory_stride", "figure1_row"):
         if key in shipped:
             e[key] = shipped[key]
+    return e
+
+
+def matched(shipped, name, title, seed, calibration_seed, settings, candidates, mild, target, rate, what):
+    e = table_file(shipped, name, title, seed, settings, what)
+    trials, minimum = 20, 18
     e["calibration"] = {
         "seed": calibration_seed,
         "trials": trials,
@@ -125,13 +131,12 @@ def files():
     # calibration and table were seen): §1's rule recounted on the committed calibration records with
     # success = the table's rule alone (the paper counts crashes) chooses candidate 8; its world, fixed.
     world = {k: v for k, v in list(knobs_table2())[8].items() if k != "success"}
-    t3 = matched(
+    t3 = table_file(
         table2, "table2-matched-no-crash",
         "Table II, exploratory: the world §1's rule chooses when a calibration success is no crash alone "
         "(Σ_J a standard deviation, 3 s episodes)",
-        20173202, 90000201,
+        20173202,
         dict(table2["settings"], sigma_d=[0.16, 0.16, 0.16, 1.0], **{"lambda": 20.0}, **world),
-        [], 0, 3, 0.87,
         "Exploratory, not pre-registered: amendment 8, written after Table II's matched regime was seen and "
         "before any trial of this file ran. The world of table2-matched.json's candidate 8 (jump scaling √Δt, "
         "Σ_J read as a standard deviation, 3 s), fixed; the shipped controllers; fresh seeds.")
