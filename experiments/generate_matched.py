@@ -129,7 +129,7 @@ def files():
         "Table I's matched regime (§1).")
     # Exploratory, not pre-registered (preregistration.md amendment 8, written after Table II's matched
     # calibration and table were seen): §1's rule recounted on the committed calibration records with
-    # success = the table's rule alone (the paper counts crashes) chooses candidate 8; its world, fixed.
+    # success = the table's rule alone (as we read the paper, errata E18: it counts crash runs) chooses candidate 8; its world, fixed.
     world = {k: v for k, v in list(knobs_table2())[8].items() if k != "success"}
     t3 = table_file(
         table2, "table2-matched-no-crash",
