@@ -352,6 +352,41 @@ def test_weight_collapse_script_replays_the_recorded_trial(tmp_path):
     assert bad.returncode != 0 and "is not the trial recorded" in bad.stderr
 
 
+def test_collapse_after_jump_script_reads_the_committed_records():
+    """scripts/collapse_after_jump.py (quoted in docs/reproduction/, R4's old) draws each trial's
+    true jumps from the program's stream and must find every record's jump count there; the
+    quoted counts are what R4's committed records give. With another experiment's settings the
+    streams are not the trials' and it exits non-zero."""
+    src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    script = os.path.join(src, "scripts", "collapse_after_jump.py")
+    results = os.path.join(src, "docs", "reproduction", "multiverse-table2", "multiverse-table2-r4-confirmation")
+    env = dict(os.environ, PYTHONPATH=os.environ.get("PYTHONPATH", ""))
+    r = subprocess.run([sys.executable, script, "--experiment",
+                        os.path.join(src, "experiments", "multiverse", "table2-R4-confirmation.json"),
+                        "--results", results], check=True, capture_output=True, text=True, env=env)
+    def table(stdout):
+        return {line.split("|")[1].strip(): [int(c) for c in line.split("|")[2:-1]]
+                for line in stdout.splitlines() if line.startswith("| ") and "---" not in line and "trials" not in line}
+    rows = table(r.stdout)
+    assert len(rows) == 9 and all(v[0] == 100 for k, v in rows.items() if k != "all")
+    # As docs/reproduction/README.md quotes them (R4 confirmed): old, then old-sg and new-sg (collapsed
+    # only where the world jumps before step 300), then R0's old.
+    assert rows["all"] == [800, 403, 43, 0, 354, 203]
+    for controller, collapsed in (("old-sg", 74), ("new-sg", 269)):
+        out = subprocess.run([sys.executable, script, "--experiment",
+                              os.path.join(src, "experiments", "multiverse", "table2-R4-confirmation.json"),
+                              "--results", results, "--controller", controller], check=True, capture_output=True,
+                             text=True, env=env).stdout
+        assert table(out)["all"][1] == collapsed and table(out)["all"][3] == 0
+    out = subprocess.run([sys.executable, script, "--experiment", os.path.join(src, "experiments", "table2.json"),
+                          "--results", os.path.join(src, "docs", "reproduction", "table2")], check=True,
+                         capture_output=True, text=True, env=env).stdout
+    assert table(out)["all"][1:4] == [2, 351, 0]
+    bad = subprocess.run([sys.executable, script, "--experiment", os.path.join(src, "experiments", "table2.json"),
+                          "--results", results], capture_output=True, text=True, env=env)
+    assert bad.returncode != 0 and "not the trial's" in bad.stderr
+
+
 # --- mppi_jump.Controller (issue 20): a loop of the user's own -------------------------------
 
 @pytest.mark.parametrize("implementation", ["reference", "optimized", "lockstep"])
