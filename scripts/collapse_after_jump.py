@@ -24,16 +24,7 @@ import sys
 import numpy as np
 
 import mppi_jump as mj
-
-
-def settings_of(experiment, row, candidate, controller):
-    """The settings of one trial, as `reproduce` composes them: base, candidate, row, controller."""
-    s = dict(experiment["settings"], system=experiment["system"], seed=experiment["seed"])
-    # A candidate's "success" (the matched regime's task rule) is the experiment's, not a setting.
-    s.update({k: v for k, v in experiment["calibration"]["candidates"][candidate].items() if k != "success"})
-    s.update(experiment["rows"][row]["settings"])
-    s.update(next(c for c in experiment["controllers"] if c["name"] == controller)["settings"])
-    return s
+from weight_collapse import settings_of  # a trial's settings, composed as `reproduce` does
 
 
 def main(argv=None):

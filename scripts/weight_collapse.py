@@ -30,7 +30,8 @@ import mppi_jump as mj
 def settings_of(experiment, row, candidate, controller):
     """The settings of one trial, as `reproduce` composes them: base, candidate, row, controller."""
     s = dict(experiment["settings"], system=experiment["system"], seed=experiment["seed"])
-    s.update(experiment["calibration"]["candidates"][candidate])
+    # A candidate's "success" (the matched regime's task rule) is the experiment's, not a setting.
+    s.update({k: v for k, v in experiment["calibration"]["candidates"][candidate].items() if k != "success"})
     s.update(experiment["rows"][row]["settings"])
     s.update(next(c for c in experiment["controllers"] if c["name"] == controller)["settings"])
     return s
