@@ -62,16 +62,16 @@ def page(root):
         for cell, x, _ in durations:
             cells.setdefault(cell, []).append(x)
         cell_median = {cell: statistics.median(xs) for cell, xs in cells.items()}
-        # Slow episodes and their core-seconds above their cell's median.
-        slow = [(x - cell_median[cell]) * threads for cell, x, threads in durations if x > SLOW * cell_median[cell]]
-        excess = sum(slow)
+        # One entry per slow episode: its core-seconds above its cell's median.
+        slow_excesses = [(x - cell_median[cell]) * threads for cell, x, threads in durations if x > SLOW * cell_median[cell]]
+        excess = sum(slow_excesses)
         seconds = [x for _, x, _ in durations]
         median = statistics.median(seconds) if seconds else 0.0
         rows.append(f'| `{name}` | {system} | {ep["calibration"]} | {ep["table"]} | {reruns} | {hours(s)} | {hours(cs)} '
-                    f'| {median:.2f} | {max(seconds, default=0.0):.0f} | {len(slow)} |')
+                    f'| {median:.2f} | {max(seconds, default=0.0):.0f} | {len(slow_excesses)} |')
         total = [total[0] + ep['calibration'], total[1] + ep['table'], total[2] + reruns, total[3] + s, total[4] + cs]
         fresh += (cs - excess) * distinct / max(timed, 1)
-        slow_total += len(slow)
+        slow_total += len(slow_excesses)
         slow_excess += excess
         n, c = per_system.get(system, (0, 0.0))
         per_system[system] = (n + ep['calibration'] + ep['table'], c + cs)
