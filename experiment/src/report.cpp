@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <functional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "mppi_jump/engine/files.hpp"
 #include "mppi_jump/engine/provenance.hpp"
@@ -113,6 +115,37 @@ void write_matched_calibration(std::ostream& md, const Experiment& e, const Anal
   md << "\n";
 }
 
+}  // namespace
+
+// Name whose weights collapse: "the weights" only when both controllers' do in every candidate;
+// the other controller's candidates that reach the floor are named ("(old's do not)" read as
+// "in no candidate" where old's collapsed in three of four: the first calibration of Table II).
+std::string calibration_collapse_sentence(const Experiment& e, const std::vector<CandidateSummary>& cal) {
+  const auto low_everywhere = [&](const char* name) {
+    return std::all_of(cal.begin(), cal.end(), [&](const auto& c) { return c.ess_fraction.at(name) < e.min_ess_fraction; });
+  };
+  const auto reaching = [&](const char* name) {
+    std::vector<std::size_t> ks;
+    for (std::size_t k = 0; k < cal.size(); ++k)
+      if (cal[k].ess_fraction.at(name) >= e.min_ess_fraction) ks.push_back(k);
+    if (ks.size() == cal.size()) return std::string("in every candidate");
+    std::string list = ks.size() == 1 ? "in candidate " : "in candidates ";
+    for (std::size_t i = 0; i < ks.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == ks.size() ? " and " : ", ") + std::to_string(ks[i]);
+    return list + " only";
+  };
+  const std::string floor = fmt("%.0f%%", 100 * e.min_ess_fraction);
+  const bool new_low = low_everywhere("new"), old_low = low_everywhere("old");
+  const std::string what =
+      new_low && old_low ? "the weights collapse onto a few samples in every candidate."
+      : new_low          ? "new's weights collapse onto a few samples in every candidate (old's reach " + floor + " " + reaching("old") + ")."
+      : old_low          ? "old's weights collapse onto a few samples in every candidate (new's reach " + floor + " " + reaching("new") + ")."
+                         : "in every candidate, new's or old's weights collapse onto a few samples.";
+  return "No candidate reaches " + floor + " for both controllers: " + what;
+}
+
+namespace {
+
 void write_calibration(std::ostream& md, const Experiment& e, const Analysis& a) {
   if (e.calibration_method == "matched_regime") return write_matched_calibration(md, e, a);
   const auto& cal = a.calibration;
@@ -128,19 +161,7 @@ void write_calibration(std::ostream& md, const Experiment& e, const Analysis& a)
        << " | " << (static_cast<int>(k) == a.chosen ? "**chosen**" : "") << " |\n";
   md << "\nESS is the effective sample size 1/Σw² of an iteration as a share of M: the median over an episode's "
         "iterations, then the median over the trials.";
-  if (a.collapsed) {
-    // Name whose weights collapse: "the weights" only when both controllers' do in every candidate.
-    const auto low_everywhere = [&](const char* name) {
-      return std::all_of(cal.begin(), cal.end(), [&](const auto& c) { return c.ess_fraction.at(name) < e.min_ess_fraction; });
-    };
-    const bool new_low = low_everywhere("new"), old_low = low_everywhere("old");
-    md << " **No candidate reaches " << fmt("%.0f%%", 100 * e.min_ess_fraction) << " for both controllers: "
-       << (new_low && old_low ? "the weights collapse onto a few samples in every candidate."
-           : new_low          ? "new's weights collapse onto a few samples in every candidate (old's do not)."
-           : old_low          ? "old's weights collapse onto a few samples in every candidate (new's do not)."
-                              : "in every candidate, new's or old's weights collapse onto a few samples.")
-       << "**";
-  }
+  if (a.collapsed) md << " **" << calibration_collapse_sentence(e, cal) << "**";
   md << "\n\n";
 }
 

@@ -15,6 +15,7 @@
 
 #include "mppi_jump/experiment/analysis.hpp"
 #include "mppi_jump/experiment/records.hpp"
+#include "mppi_jump/experiment/report.hpp"
 #include "mppi_jump/experiment/reproduce.hpp"
 #include "mppi_jump/experiment/results_folder.hpp"
 #include "mppi_jump/experiment/success_rules.hpp"
@@ -746,4 +747,33 @@ TEST(Trajectories, ReadBackWithNonFiniteStatesAndRefusedWhenBroken) {
   refused(write("word.csv", "t,x\n0,abc\n"), "corrupted");
   refused(write("short.csv", "t,x\n0\n"), "corrupted");
   fs::remove_all(dir);
+}
+
+// The calibration's closing sentence when no candidate is eligible names whose weights collapse
+// in every candidate and, for the other controller, the candidates that reach the floor: "(old's
+// do not)" was read as "in no candidate" where old's reached 3 % in one candidate of four.
+TEST(CalibrationReport, TheCollapseSentenceNamesTheCandidatesThatReachTheFloor) {
+  Experiment e = parse_experiment(tiny_quadrotor_experiment("collapse", 8, 1));
+  ASSERT_DOUBLE_EQ(e.min_ess_fraction, 0.03);
+  const auto summaries = [](std::vector<std::pair<double, double>> new_old) {
+    std::vector<CandidateSummary> cal;
+    for (const auto& [n, o] : new_old) cal.push_back(CandidateSummary{{}, {{"new", n}, {"old", o}}, 0, 0, {}});
+    return cal;
+  };
+  const std::string head = "No candidate reaches 3% for both controllers: ";
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.0003, 0.0003}, {0.0003, 0.0003}})),
+            head + "the weights collapse onto a few samples in every candidate.");
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.0003, 0.0003}, {0.0003, 0.0003}, {0.0003, 0.0003}, {0.0003, 0.79}})),
+            head + "new's weights collapse onto a few samples in every candidate (old's reach 3% in candidate 3 only).");
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.001, 0.001}, {0.001, 0.77}, {0.001, 0.03}, {0.001, 0.9}})),
+            head + "new's weights collapse onto a few samples in every candidate (old's reach 3% in candidates 1, 2 and 3 only).");
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.001, 0.5}, {0.001, 0.6}})),
+            head + "new's weights collapse onto a few samples in every candidate (old's reach 3% in every candidate).");
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.5, 0.001}, {0.001, 0.001}, {0.04, 0.001}})),
+            head + "old's weights collapse onto a few samples in every candidate (new's reach 3% in candidates 0 and 2 only).");
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.5, 0.001}, {0.001, 0.5}})),
+            head + "in every candidate, new's or old's weights collapse onto a few samples.");
+  e.min_ess_fraction = 0.1;  // the floor is the experiment's, in the sentence and the test
+  EXPECT_EQ(calibration_collapse_sentence(e, summaries({{0.05, 0.2}})),
+            "No candidate reaches 10% for both controllers: new's weights collapse onto a few samples in every candidate (old's reach 10% in every candidate).");
 }
