@@ -141,7 +141,9 @@ def readme(T, gen, readings, records, points):
         f"`reproduce.multiverse{'' if one else '_table2'}_records`), and each results folder's own report by "
         "`tests/reproduce/check_report.py`. The design, its seeds and its rules are "
         f"[`../preregistration.md`](../preregistration.md) §2 and {T.amendments}, fixed before any "
-        f"{'multiverse' if one else 'Table II multiverse'} trial ran; the experiment files are "
+        f"{'multiverse' if one else 'Table II multiverse'} trial ran"
+        f"{'' if one else ', and amendment 7, written after nine of the twelve screenings were seen (R0 counted as confirmed; the M = 6000 rows in the screening rule)'}"
+        "; the experiment files are "
         "[`experiments/multiverse/`](../../../experiments/multiverse/).")
     add("")
     add("Machine-readable: [`results.csv`](results.csv) (every number of the tables below, one line per reading, "
