@@ -19,7 +19,7 @@ gtest_discover_tests(state_dependent_noise_tests PROPERTIES LABELS unit)
 add_executable(cli_tests test_cli.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE MPPI_JUMP_BINARY="$<TARGET_FILE:mppi-jump>"
-                           MPPI_JUMP_TEST_VERSION="${PROJECT_VERSION}")
+                           MPPI_JUMP_TEST_VERSION="${PROJECT_VERSION}" MPPI_JUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests mppi-jump)
 gtest_discover_tests(cli_tests PROPERTIES LABELS unit)
 

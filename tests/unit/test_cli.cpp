@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -76,6 +77,30 @@ class Cli : public ::testing::Test {
 };
 
 }  // namespace
+
+// The README's first command ends in `mppi-jump compare`; the block it shows is that command's
+// output, byte for byte (the numbers do not depend on the machine: SLEEF, -ffp-contract=off,
+// and the optimized kernels are bit-identical to reference/).
+TEST_F(Cli, TheReadmesMainJobPrintsTheBlockTheReadmeShows) {
+  std::ifstream in(std::filesystem::path(MPPI_JUMP_SOURCE_DIR) / "README.md");
+  ASSERT_TRUE(in) << "README.md";
+  // The README's fenced blocks in order: the first holds the two commands, the second the output.
+  std::vector<std::string> blocks;
+  bool inside = false;
+  for (std::string line; blocks.size() < 3 && std::getline(in, line);) {
+    if (line.rfind("```", 0) == 0) {
+      if (!inside) blocks.emplace_back();
+      inside = !inside;
+    } else if (inside) {
+      blocks.back() += line + "\n";
+    }
+  }
+  ASSERT_GE(blocks.size(), 2u);
+  ASSERT_NE(blocks[0].find("./build/app/mppi-jump compare\n"), std::string::npos) << blocks[0];
+  const Result r = run("compare");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output, blocks[1]);
+}
 
 TEST_F(Cli, HelpOnEveryCommand) {
   for (const std::string command : {"", "run ", "compare ", "simulate ", "sample ", "update "}) {
