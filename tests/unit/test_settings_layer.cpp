@@ -14,7 +14,10 @@
 #include <set>
 #include <utility>
 
+#include "mppi_jump/engine/operations.hpp"
 #include "mppi_jump/engine/settings.hpp"
+#include "mppi_jump/dynamics.hpp"
+#include "mppi_jump/noise.hpp"
 #include "mppi_jump/cartpole.hpp"
 #include "mppi_jump/quadrotor.hpp"
 #include "mppi_jump/validation.hpp"
@@ -302,4 +305,62 @@ TEST(SettingsLayer, CartPositionWeightIsTheCartPolesWxAndOnlyTheCartPolesOne) {
   EXPECT_NE(refusal_of([] { config_for_system({{"cart_position_weight", 2}}, Quadrotor()); }).find("cart_position_weight"),
             std::string::npos);
   EXPECT_NO_THROW(config_for_system({{"samples", 5}}, Quadrotor()));
+}
+
+// jump_scaling observed in the steps themselves, not in the settings fields: every step of the
+// world (run_episode) and of every sample (one iteration through the engine) is Eq. (2)'s Euler
+// step with the configured scaling of the mark (√Δt, 1 or Δt), recomputed here from the step's
+// own draws by euler_maruyama_jump_step. A settings layer that fixed either scaling at
+// algorithm1 (tests/mutation cfg-true-scaling-fixed, cfg-sampler-scaling-fixed) fails here too.
+TEST(SettingsLayer, JumpScalingReachesTheStepsOfTheWorldAndOfEverySample) {
+  const CartPole cp;
+  const std::pair<const char*, JumpScaling> scalings[] = {
+      {"algorithm1", JumpScaling::algorithm1}, {"sde", JumpScaling::sde}, {"dt", JumpScaling::dt}};
+  for (const auto& [name, scaling] : scalings) {
+    SCOPED_TRACE(name);
+    Config c = default_config("cartpole");
+    c.samples = 16;
+    c.horizon = 10;
+    c.steps = 15;
+    c.nu = 10.0;  // ν Δt = 0.2: jumps in the world and in the samples
+    c.sigma_j = {{2.0}, {}};
+    c.jump_scaling = name;
+    c.seed = 31;
+    const MpcSettings s = make_mpc_settings(c, cp, 1);
+    // Another scaling of the same draws (the step differs from this one wherever a jump fires).
+    const JumpScaling other = scaling == JumpScaling::sde ? JumpScaling::algorithm1 : JumpScaling::sde;
+
+    // The world: x_{t+1} from x_t, the executed u_t and the world's draws of step t.
+    const EpisodeResult e = reference::run_episode(cp, s);
+    int world_jumps = 0;
+    for (Eigen::Index t = 0; t < e.controls.cols(); ++t) {
+      const StepNoise drawn{e.true_diffusion.col(t), e.true_jumps[static_cast<std::size_t>(t)] != 0, e.true_marks.col(t)};
+      const Vector want = reference::euler_maruyama_jump_step(cp, e.states.col(t), e.controls.col(t), drawn, c.dt, scaling);
+      EXPECT_TRUE(same_bits(Matrix(e.states.col(t + 1)), Matrix(want))) << "world step " << t;
+      if (drawn.jump) {
+        ++world_jumps;
+        EXPECT_FALSE(same_bits(Matrix(e.states.col(t + 1)),
+                               Matrix(reference::euler_maruyama_jump_step(cp, e.states.col(t), e.controls.col(t), drawn, c.dt, other))));
+      }
+    }
+    EXPECT_GT(world_jumps, 0);
+
+    // The samples of one iteration of the new controller: x_{j+1} from x_j, the nominal u_j and
+    // the sampler's draws of (iteration, sample, j).
+    c.controller = "new";
+    const MpcSettings n = make_mpc_settings(c, cp, 1);
+    const std::uint64_t iteration = 4;
+    const UpdateOutcome u = one_update(c, n, cp, find_implementation("reference"), nullptr, iteration);
+    const reference::Sampler sampler = controller_sampler(n, cp);
+    int sample_jumps = 0;
+    for (std::size_t k = 0; k < u.result.samples.size(); ++k)
+      for (int j = 0; j < c.horizon; ++j) {
+        const Matrix& states = u.result.samples[k].states;
+        const StepNoise drawn = reference::draw_step_noise(sampler.noise, iteration, k, static_cast<std::uint64_t>(j));
+        const Vector want = reference::euler_maruyama_jump_step(cp, states.col(j), u.controls_before.col(j), drawn, c.dt, scaling);
+        ASSERT_TRUE(same_bits(Matrix(states.col(j + 1)), Matrix(want))) << "sample " << k << " step " << j;
+        sample_jumps += drawn.jump;
+      }
+    EXPECT_GT(sample_jumps, 0);
+  }
 }
